@@ -1,0 +1,34 @@
+// grainpack: generate and analyse random packings of spheres, ellipsoids and poly-ellipsoids.
+#include "commands.hpp"
+
+#include <exception>
+#include <iostream>
+
+int main(int argc, char** argv) {
+  CLI::App app{"grainpack: random packings of spheres, ellipsoids and poly-ellipsoids"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "grainpack 0.1.0");
+  grainpack::cli::register_mesh_command(app);
+  grainpack::cli::register_export_command(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // CLI11 runs subcommand callbacks inside parse(), so our UsageError never lands here.
+    std::cerr << "grainpack: error: " << e.what() << " (see --help)\n";
+    return 2;
+  } catch (const grainpack::cli::UsageError& e) {
+    std::cerr << "grainpack: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "grainpack: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,28 @@
+# One GoogleTest executable per module; sources are globbed from tests/<module>/.
+function(grainpack_add_test_suite name)
+  file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+  if(NOT _sources)
+    return()
+  endif()
+  add_executable(tests_${name} ${_sources})
+  target_compile_options(tests_${name} PRIVATE -Wall -Wextra)
+  target_include_directories(tests_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_link_libraries(tests_${name} PRIVATE ${ARGN} GTest::gtest_main GTest::gmock OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
+  target_compile_definitions(tests_${name} PRIVATE GRAINPACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    GRAINPACK_CLI="$<TARGET_FILE:grainpack>")
+  gtest_discover_tests(tests_${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
+endfunction()
+
+grainpack_add_test_suite(geometry grainpack::geometry)
+grainpack_add_test_suite(contact grainpack::geometry ccd fcl)
+grainpack_add_test_suite(packing grainpack::packing grainpack::geometry)
+grainpack_add_test_suite(dem grainpack::dem grainpack::geometry)
+grainpack_add_test_suite(metrics grainpack::metrics grainpack::geometry ${VORO_LIBRARY})
+if(TARGET tests_metrics)
+  target_include_directories(tests_metrics PRIVATE ${VORO_INCLUDE_DIR})
+endif()
+# find_package(grainpack) from another CMake project, against a fresh install of this build.
+add_test(NAME consumer.find_package
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+set_tests_properties(consumer.find_package PROPERTIES LABELS install TIMEOUT 600)
