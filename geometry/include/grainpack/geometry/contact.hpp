@@ -20,6 +20,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <memory>
 #include <string>
 
 namespace grainpack {
@@ -100,6 +101,30 @@ ContactResult contact_analytic(const PolyEllipsoid& a, const Pose& pose_a, const
 /// witness_a on the particle, witness_b on the plane; normal = -plane.normal (from particle to wall).
 ContactResult contact_plane(const PolyEllipsoid& a, const Pose& pose_a, const Plane& plane,
                             const ContactOptions& options = {});
+
+/// libccd on the analytic support functions (no mesh): GJK+EPA when options.method is
+/// libccd_gjk_epa, MPR when libccd_mpr. Tolerance = options.libccd_relative_tolerance times the
+/// smaller minimum semi-axis. Also the analytic solver's fallback.
+ContactResult contact_libccd(const PolyEllipsoid& a, const Pose& pose_a, const PolyEllipsoid& b, const Pose& pose_b,
+                             const ContactOptions& options, ContactCounters* counters = nullptr);
+
+/// Every method behind one call. FCL needs meshes and collision geometries per shape, which this
+/// object caches (keyed by the semi-axes and resolution); it is not thread-safe: use one per thread.
+class ContactEngine {
+ public:
+  ContactEngine();
+  ~ContactEngine();
+  ContactEngine(ContactEngine&&) noexcept;
+  ContactEngine& operator=(ContactEngine&&) noexcept;
+  ContactResult query(const PolyEllipsoid& a, const Pose& pose_a, const PolyEllipsoid& b, const Pose& pose_b,
+                      const ContactOptions& options);
+  [[nodiscard]] const ContactCounters& counters() const { return counters_; }
+
+ private:
+  struct FclCache;
+  std::unique_ptr<FclCache> fcl_;
+  ContactCounters counters_;
+};
 
 /// The configuration at full precision as C++ that can be pasted into a regression test.
 std::string format_contact_configuration(const PolyEllipsoid& a, const Pose& pose_a, const PolyEllipsoid& b,

@@ -1,0 +1,40 @@
+#pragma once
+/// @file
+/// Particle size distributions (of the major semi-length r, metres) and exact samplers.
+/// The spec's distribution is the truncated log-normal of Eq. 8:
+///   f(r) = 1 / (sqrt(2 pi) sigma r) exp(-(ln r - ln r0)^2 / (2 sigma^2)),  r in [r_min, r_max],
+/// renormalised over the truncation interval; sigma is the standard deviation of ln r.
+/// Sampling uses our own transforms of a std::mt19937_64 stream (std:: distributions are
+/// implementation-defined), so a seed gives the same sizes on every platform.
+
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace grainpack {
+
+struct SizeDistribution {
+  enum class Kind : unsigned char { truncated_lognormal, constant, uniform, discrete };
+  Kind kind = Kind::truncated_lognormal;
+  double r0 = 1.0;       ///< lognormal median exp(mu), m
+  double sigma = 0.25;   ///< lognormal std-dev of ln r
+  double r_min = 0.2;    ///< truncation / uniform lower bound, m
+  double r_max = 2.5;    ///< truncation / uniform upper bound, m
+  double constant = 1.0; ///< constant radius, m
+  std::vector<double> values;   ///< discrete: radii, m
+  std::vector<double> weights;  ///< discrete: relative weights (empty = equal)
+
+  /// Throws std::invalid_argument naming the bad field.
+  void validate() const;
+  /// Probability density at r (1/m); 0 outside the support. Not defined for `discrete`.
+  [[nodiscard]] double pdf(double r) const;
+  /// Cumulative distribution at r.
+  [[nodiscard]] double cdf(double r) const;
+  /// One exact sample.
+  double sample(std::mt19937_64& rng) const;
+  /// Human-readable one-line description, e.g. "truncated log-normal r0=1 sigma=0.25 on [0.2, 2.5] m".
+  [[nodiscard]] std::string describe() const;
+};
+
+}  // namespace grainpack
