@@ -8,8 +8,12 @@ int main(int argc, char** argv) {
   CLI::App app{"grainpack: random packings of spheres, ellipsoids and poly-ellipsoids"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "grainpack 0.1.0");
-  grainpack::cli::register_mesh_command(app);
-  grainpack::cli::register_export_command(app);
+  namespace gc = grainpack::cli;
+  // One line per subcommand (declared in commands.hpp, defined in cmd_<name>.cpp).
+  gc::register_mesh_command(app);
+  gc::register_export_command(app);
+  CLI::App* pack = app.add_subcommand("pack", "Pack an assembly: Monte Carlo (mc) or DEM deposition (dem)");
+  pack->require_subcommand(1);
 
   try {
     app.parse(argc, argv);
