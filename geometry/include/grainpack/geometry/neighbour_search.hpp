@@ -35,7 +35,8 @@ class NeighbourSearch {
   /// (sorted by i, then j). Appends to `out` after clearing it.
   virtual void candidate_pairs(std::vector<CandidatePair>& out) const = 0;
   /// Indices of spheres whose inflated bounding sphere overlaps the given sphere (for queries of
-  /// one particle or a test sphere), with their shifts.
+  /// one particle or a test sphere), with their shifts: |centre - c_j - shift| < radius + r_j + margin.
+  /// In the results i and j both hold the found index j; sorted by j.
   virtual void query(const Eigen::Vector3d& centre, double radius, std::vector<CandidatePair>& out) const = 0;
 };
 

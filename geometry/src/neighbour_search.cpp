@@ -1,0 +1,360 @@
+// Broad phase: a hierarchy of uniform cell grids, one per factor-of-two band of inflated bounding
+// radii (see neighbour_search.hpp).
+//
+// Why a hierarchy: with one grid the cell edge must be at least twice the *largest* inflated radius,
+// so at a radius ratio of 12.5 a small particle would look through cells holding ~12.5^3 times more
+// small neighbours than it can touch. Here level b holds the particles whose inflated radius lies in
+// [r_min 2^b, r_min 2^(b+1)), and its cell edge is at least 2 R_b (R_b the largest inflated radius
+// in the level). A pair (p, q) with level(p) <= level(q) is found from p by scanning the cells of
+// q's level within r_p + R_b of p: since r_p <= R_b that range is at most one cell edge, i.e. at most
+// 3 x 3 x 3 cells per level. Pairs inside one level are found from both ends and kept once (p < q).
+//
+// Periodic axes: the grid spans the box, cells are indexed modulo the cell count, and every
+// candidate's offset is the minimum image, shift_k = -L_k nearbyint(d_k / L_k), computed from the
+// raw centres (which may lie outside [lower, upper)). Non-periodic axes: the grid spans the
+// bounding box of the centres, indices are clamped.
+//
+// Determinism: each particle's scan order is fixed; pairs from all threads are bucketed by i with a
+// counting sort and each bucket is sorted by j, so the output does not depend on the thread count.
+// Buffers are members reused from call to call (no allocation after warm-up); the object is
+// therefore not safe for concurrent calls of candidate_pairs() (query() is, it only reads).
+#include "grainpack/geometry/neighbour_search.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace grainpack {
+namespace {
+
+struct Level {
+  double max_radius = 0.0;  ///< largest inflated radius in the level
+  std::array<int, 3> n{0, 0, 0};
+  std::array<double, 3> cell{1, 1, 1};
+  std::array<double, 3> inv_cell{1, 1, 1};
+  std::array<double, 3> origin{0, 0, 0};
+  std::vector<std::uint32_t> cell_start;  ///< size cells + 1
+  std::vector<std::uint32_t> items;       ///< particle indices, grouped by cell
+  std::vector<Eigen::Vector3d> centres;   ///< raw centres in item order (locality of the scan)
+  std::vector<double> radii;              ///< inflated radii in item order
+  [[nodiscard]] std::size_t cell_count() const {
+    return static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1]) * static_cast<std::size_t>(n[2]);
+  }
+};
+
+class CellHierarchySearch final : public NeighbourSearch {
+ public:
+  void build(std::span<const Eigen::Vector3d> centres, std::span<const double> radii, const Domain& domain,
+             double margin) override;
+  void candidate_pairs(std::vector<CandidatePair>& out) const override;
+  void query(const Eigen::Vector3d& centre, double radius, std::vector<CandidatePair>& out) const override;
+
+ private:
+  // Cell index range [lo, hi] on one axis of a level for the interval [x - r, x + r]; returns
+  // false if the interval covers the whole periodic axis (then scan all cells once).
+  void axis_range(const Level& lv, int k, double x, double r, int& lo, int& hi, bool& all) const;
+  template <class Visit>
+  void scan_level(const Level& lv, const Eigen::Vector3d& c, double range, Visit&& visit) const;
+  [[nodiscard]] Eigen::Vector3d min_image_shift(const Eigen::Vector3d& d) const {
+    Eigen::Vector3d s = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k)
+      if (periodic_[k]) s[k] = -length_[k] * std::nearbyint(d[k] / length_[k]);
+    return s;
+  }
+
+  std::vector<Eigen::Vector3d> centres_;
+  std::vector<double> radii_;  // inflated: r + margin
+  std::vector<int> level_of_;
+  std::vector<Level> levels_;
+  std::array<bool, 3> periodic_{false, false, false};
+  std::array<double, 3> length_{0, 0, 0};
+  double margin_ = 0.0;
+  // Per-thread pair buffers and the counting-sort scratch, reused across calls.
+  mutable std::vector<std::vector<CandidatePair>> thread_pairs_;
+  mutable std::vector<std::uint32_t> bucket_start_;
+};
+
+void CellHierarchySearch::build(std::span<const Eigen::Vector3d> centres, std::span<const double> radii,
+                                const Domain& domain, double margin) {
+  if (centres.size() != radii.size())
+    throw std::invalid_argument("NeighbourSearch::build: centres and radii differ in length");
+  if (!(margin >= 0.0) || !std::isfinite(margin))
+    throw std::invalid_argument("NeighbourSearch::build: margin must be finite and >= 0");
+  if (centres.size() >= std::numeric_limits<std::uint32_t>::max())
+    throw std::invalid_argument("NeighbourSearch::build: too many spheres for 32-bit indices");
+  const std::size_t n = centres.size();
+  margin_ = margin;
+  centres_.assign(centres.begin(), centres.end());
+  radii_.resize(n);
+  double r_min = std::numeric_limits<double>::infinity();
+  double r_max = 0.0;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  for (std::size_t p = 0; p < n; ++p) {
+    if (!(radii[p] >= 0.0) || !std::isfinite(radii[p]) || !centres[p].allFinite()) {
+      std::ostringstream msg;
+      msg << "NeighbourSearch::build: sphere " << p << " has a non-finite centre or a negative/non-finite radius";
+      throw std::invalid_argument(msg.str());
+    }
+    radii_[p] = radii[p] + margin;
+    r_min = std::min(r_min, radii_[p]);
+    r_max = std::max(r_max, radii_[p]);
+    lo = lo.cwiseMin(centres[p]);
+    hi = hi.cwiseMax(centres[p]);
+  }
+  const Eigen::Vector3d lengths = domain.lengths();
+  for (int k = 0; k < 3; ++k) {
+    periodic_[k] = domain.is_periodic(k);
+    length_[k] = lengths[k];
+    if (periodic_[k]) {
+      if (!(lengths[k] > 0.0))
+        throw std::invalid_argument("NeighbourSearch::build: periodic axis with non-positive box length");
+      if (n > 0 && !(2.0 * r_max < lengths[k])) {
+        std::ostringstream msg;
+        msg << "NeighbourSearch::build: periodic box length " << lengths[k] << " on axis " << k
+            << " is not larger than twice the largest inflated radius " << r_max;
+        throw std::invalid_argument(msg.str());
+      }
+    }
+  }
+  levels_.clear();
+  level_of_.assign(n, 0);
+  if (n == 0) return;
+  if (!(r_min > 0.0)) r_min = std::max(r_max, 1.0) * 1e-12;  // all-zero radii: one level
+  // Bands of a factor of two; guard against round-off putting r_max one band too high.
+  int n_levels = 1;
+  for (std::size_t p = 0; p < n; ++p) {
+    const double ratio = std::max(radii_[p], r_min) / r_min;
+    int b = static_cast<int>(std::floor(std::log2(ratio)));
+    b = std::clamp(b, 0, 60);
+    level_of_[p] = b;
+    n_levels = std::max(n_levels, b + 1);
+  }
+  levels_.resize(static_cast<std::size_t>(n_levels));
+  std::vector<std::uint32_t> count(static_cast<std::size_t>(n_levels), 0);
+  for (std::size_t p = 0; p < n; ++p) {
+    auto& lv = levels_[static_cast<std::size_t>(level_of_[p])];
+    lv.max_radius = std::max(lv.max_radius, radii_[p]);
+    ++count[static_cast<std::size_t>(level_of_[p])];
+  }
+  std::vector<std::uint32_t> cell_of(n);
+  for (int b = 0; b < n_levels; ++b) {
+    Level& lv = levels_[static_cast<std::size_t>(b)];
+    const std::size_t members = count[static_cast<std::size_t>(b)];
+    if (members == 0) {
+      lv.n = {0, 0, 0};
+      continue;
+    }
+    // Cell edge >= 2 R_b; cap the number of cells at a few per member (sparse levels of big
+    // particles, or clustered data in an open domain) by enlarging the cells, which stays correct.
+    double edge = std::max(2.0 * lv.max_radius, 1e-300);
+    const std::size_t cap = std::max<std::size_t>(64, 4 * members);
+    for (int attempt = 0; attempt < 200; ++attempt) {
+      std::size_t total = 1;
+      for (int k = 0; k < 3; ++k) {
+        if (periodic_[k]) {
+          lv.n[k] = std::max(1, static_cast<int>(std::floor(length_[k] / edge)));
+          lv.cell[k] = length_[k] / lv.n[k];
+          lv.origin[k] = domain.lower[k];
+        } else {
+          const double extent = hi[k] - lo[k];
+          const double cells = std::floor(extent / edge) + 1.0;
+          lv.n[k] = static_cast<int>(std::min(cells, 1e6));
+          lv.cell[k] = edge;
+          lv.origin[k] = lo[k];
+        }
+        lv.inv_cell[k] = 1.0 / lv.cell[k];
+        total *= static_cast<std::size_t>(lv.n[k]);
+      }
+      if (total <= cap) break;
+      edge *= std::cbrt(static_cast<double>(total) / static_cast<double>(cap)) * 1.01;
+    }
+    lv.cell_start.assign(lv.cell_count() + 1, 0);
+  }
+  // Counting sort of the particles into their level's cells.
+  for (std::size_t p = 0; p < n; ++p) {
+    Level& lv = levels_[static_cast<std::size_t>(level_of_[p])];
+    std::size_t idx = 0;
+    for (int k = 2; k >= 0; --k) {
+      int c = static_cast<int>(std::floor((centres_[p][k] - lv.origin[k]) * lv.inv_cell[k]));
+      if (periodic_[k]) {
+        c %= lv.n[k];
+        if (c < 0) c += lv.n[k];
+      } else {
+        c = std::clamp(c, 0, lv.n[k] - 1);
+      }
+      idx = idx * static_cast<std::size_t>(lv.n[k]) + static_cast<std::size_t>(c);
+    }
+    cell_of[p] = static_cast<std::uint32_t>(idx);
+    ++lv.cell_start[idx + 1];
+  }
+  for (auto& lv : levels_) {
+    if (lv.cell_start.empty()) continue;
+    for (std::size_t c = 1; c < lv.cell_start.size(); ++c) lv.cell_start[c] += lv.cell_start[c - 1];
+    const std::size_t members = lv.cell_start.back();
+    lv.items.resize(members);
+    lv.centres.resize(members);
+    lv.radii.resize(members);
+  }
+  {
+    std::vector<std::vector<std::uint32_t>> fill(levels_.size());
+    for (std::size_t b = 0; b < levels_.size(); ++b)
+      if (!levels_[b].cell_start.empty())
+        fill[b].assign(levels_[b].cell_start.begin(), levels_[b].cell_start.end() - 1);
+    for (std::size_t p = 0; p < n; ++p) {  // ascending p: items in a cell are sorted by index
+      const auto b = static_cast<std::size_t>(level_of_[p]);
+      Level& lv = levels_[b];
+      const std::uint32_t slot = fill[b][cell_of[p]]++;
+      lv.items[slot] = static_cast<std::uint32_t>(p);
+      lv.centres[slot] = centres_[p];
+      lv.radii[slot] = radii_[p];
+    }
+  }
+}
+
+void CellHierarchySearch::axis_range(const Level& lv, int k, double x, double r, int& lo, int& hi,
+                                     bool& all) const {
+  const double a = (x - r - lv.origin[k]) * lv.inv_cell[k];
+  const double b = (x + r - lv.origin[k]) * lv.inv_cell[k];
+  all = false;
+  if (periodic_[k]) {
+    const double span = std::floor(b) - std::floor(a) + 1.0;
+    if (span >= lv.n[k]) {
+      all = true;
+      lo = 0;
+      hi = lv.n[k] - 1;
+      return;
+    }
+    lo = static_cast<int>(std::floor(a));  // may be negative or >= n: wrapped by the caller
+    hi = static_cast<int>(std::floor(b));
+  } else {
+    lo = static_cast<int>(std::clamp(std::floor(a), 0.0, static_cast<double>(lv.n[k] - 1)));
+    hi = static_cast<int>(std::clamp(std::floor(b), 0.0, static_cast<double>(lv.n[k] - 1)));
+  }
+}
+
+template <class Visit>
+void CellHierarchySearch::scan_level(const Level& lv, const Eigen::Vector3d& c, double range, Visit&& visit) const {
+  std::array<int, 3> lo{}, hi{};
+  std::array<bool, 3> all{};
+  for (int k = 0; k < 3; ++k) {
+    // Periodic positions may be far outside the box; bring the query point into it first so that
+    // the cell indices stay small (the minimum image is computed from raw centres anyway).
+    double x = c[k];
+    if (periodic_[k]) x -= length_[k] * std::floor((x - lv.origin[k]) / length_[k]);
+    axis_range(lv, k, x, range, lo[k], hi[k], all[k]);
+  }
+  auto wrap = [&](int k, int i) {
+    if (!periodic_[k] || all[k]) return i;
+    i %= lv.n[k];
+    return i < 0 ? i + lv.n[k] : i;
+  };
+  for (int iz = lo[2]; iz <= hi[2]; ++iz) {
+    const std::size_t cz = static_cast<std::size_t>(wrap(2, iz));
+    for (int iy = lo[1]; iy <= hi[1]; ++iy) {
+      const std::size_t cy = static_cast<std::size_t>(wrap(1, iy));
+      for (int ix = lo[0]; ix <= hi[0]; ++ix) {
+        const std::size_t cx = static_cast<std::size_t>(wrap(0, ix));
+        const std::size_t cell = (cz * static_cast<std::size_t>(lv.n[1]) + cy) * static_cast<std::size_t>(lv.n[0]) + cx;
+        for (std::uint32_t s = lv.cell_start[cell]; s < lv.cell_start[cell + 1]; ++s) visit(s);
+      }
+    }
+  }
+}
+
+void CellHierarchySearch::candidate_pairs(std::vector<CandidatePair>& out) const {
+  out.clear();
+  const std::size_t n = centres_.size();
+  if (n < 2) return;
+  int threads = 1;
+#ifdef _OPENMP
+  threads = omp_get_max_threads();
+#endif
+  if (thread_pairs_.size() < static_cast<std::size_t>(threads)) thread_pairs_.resize(static_cast<std::size_t>(threads));
+  for (auto& v : thread_pairs_) v.clear();
+  const auto n_levels = static_cast<int>(levels_.size());
+
+#pragma omp parallel num_threads(threads)
+  {
+    int tid = 0;
+#ifdef _OPENMP
+    tid = omp_get_thread_num();
+#endif
+    auto& mine = thread_pairs_[static_cast<std::size_t>(tid)];
+#pragma omp for schedule(dynamic, 256)
+    for (std::size_t p = 0; p < n; ++p) {
+      const Eigen::Vector3d& cp = centres_[p];
+      const double rp = radii_[p];
+      const int a = level_of_[p];
+      for (int b = a; b < n_levels; ++b) {
+        const Level& lv = levels_[static_cast<std::size_t>(b)];
+        if (lv.items.empty()) continue;
+        const bool same = (b == a);
+        scan_level(lv, cp, rp + lv.max_radius, [&](std::uint32_t s) {
+          const std::uint32_t q = lv.items[s];
+          if (same && q <= p) return;
+          Eigen::Vector3d d = lv.centres[s] - cp;
+          const Eigen::Vector3d shift = min_image_shift(d);
+          d += shift;
+          const double cut = rp + lv.radii[s];
+          if (d.squaredNorm() >= cut * cut) return;
+          if (p < q)
+            mine.push_back({static_cast<std::uint32_t>(p), q, shift});
+          else
+            mine.push_back({q, static_cast<std::uint32_t>(p), -shift});
+        });
+      }
+    }
+  }
+  // Counting sort by i, then sort each bucket by j (buckets are short).
+  bucket_start_.assign(n + 1, 0);
+  std::size_t total = 0;
+  for (const auto& v : thread_pairs_) {
+    total += v.size();
+    for (const auto& pr : v) ++bucket_start_[pr.i + 1];
+  }
+  for (std::size_t i = 1; i <= n; ++i) bucket_start_[i] += bucket_start_[i - 1];
+  out.resize(total);
+  for (const auto& v : thread_pairs_)
+    for (const auto& pr : v) out[bucket_start_[pr.i]++] = pr;
+  // bucket_start_[i] now holds the end of bucket i (= start of bucket i + 1).
+#pragma omp parallel for schedule(dynamic, 1024) num_threads(threads)
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t begin = i == 0 ? 0 : bucket_start_[i - 1];
+    const std::size_t end = bucket_start_[i];
+    if (end - begin > 1)
+      std::sort(out.begin() + static_cast<std::ptrdiff_t>(begin), out.begin() + static_cast<std::ptrdiff_t>(end),
+                [](const CandidatePair& x, const CandidatePair& y) { return x.j < y.j; });
+  }
+}
+
+void CellHierarchySearch::query(const Eigen::Vector3d& centre, double radius, std::vector<CandidatePair>& out) const {
+  out.clear();
+  if (!(radius >= 0.0) || !centre.allFinite()) return;
+  for (const Level& lv : levels_) {
+    if (lv.items.empty()) continue;
+    scan_level(lv, centre, radius + lv.max_radius, [&](std::uint32_t s) {
+      Eigen::Vector3d d = lv.centres[s] - centre;
+      const Eigen::Vector3d shift = min_image_shift(d);
+      d += shift;
+      const double cut = radius + lv.radii[s];
+      if (d.squaredNorm() >= cut * cut) return;
+      out.push_back({lv.items[s], lv.items[s], shift});
+    });
+  }
+  std::sort(out.begin(), out.end(), [](const CandidatePair& x, const CandidatePair& y) { return x.j < y.j; });
+}
+
+}  // namespace
+
+std::unique_ptr<NeighbourSearch> make_cell_hierarchy_search() { return std::make_unique<CellHierarchySearch>(); }
+
+}  // namespace grainpack
