@@ -1,5 +1,6 @@
 // Known-answer tests for the analytic narrow phase (closed forms and the support-function solver).
 #include "grainpack/geometry/contact.hpp"
+#include "contact_oracle.hpp"
 
 #include <gtest/gtest.h>
 
@@ -121,6 +122,23 @@ TEST(ContactAnalytic, NonFiniteInputGivesFailedStatusNotNaN) {
   EXPECT_TRUE(r.normal.allFinite() && r.witness_a.allFinite() && r.witness_b.allFinite());
   EXPECT_EQ(counters.failures, 1u);
   EXPECT_EQ(counters.queries, 1u);
+}
+
+TEST(ContactOracle, BruteForceRecoversExactConstructions) {
+  // The oracle itself must reproduce the exact constructions before it may judge anything else.
+  std::mt19937_64 rng(7);
+  const PolyEllipsoid a(SemiAxes{1.0, 0.4, 0.4, 0.4, 0.4, 0.4});
+  const auto b = PolyEllipsoid::ellipsoid(0.6, 0.5, 0.3);
+  const double limit = test::exact_depth_limit(a, b);
+  for (int i = 0; i < 5; ++i) {
+    const Pose pa(Eigen::Vector3d(0.3, -0.2, 0.1), test::random_rotation(rng));
+    const double delta = (i - 2) * 0.4 * limit;
+    const auto e = test::make_exact_contact(a, pa, b, test::random_rotation(rng), test::random_direction(rng), delta);
+    const auto o = test::brute_force_contact(a, pa, b, e.pose_b);
+    // Compass refinement to 1e-9 rad: the depth is exact to round-off (~1e-15 of the size).
+    EXPECT_NEAR(o.penetration, delta, 1e-13);
+    EXPECT_LT((o.normal - e.normal).norm(), 1e-6);
+  }
 }
 
 }  // namespace
