@@ -6,6 +6,9 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
+#include <string>
+#include <vector>
 
 namespace grainpack {
 namespace {
@@ -139,6 +142,84 @@ TEST(ContactOracle, BruteForceRecoversExactConstructions) {
     EXPECT_NEAR(o.penetration, delta, 1e-13);
     EXPECT_LT((o.normal - e.normal).norm(), 1e-6);
   }
+}
+
+/// Preset shapes at mixed scales plus random six-axis poly-ellipsoids (plus fraction in [0.2, 0.8]
+/// of each axis, as the Regueiro-group generator does).
+std::vector<PolyEllipsoid> test_shapes(std::mt19937_64& rng) {
+  std::vector<PolyEllipsoid> shapes;
+  for (const char* name : {"sphere", "prolate", "oblate", "carrot", "half-dome"})
+    shapes.push_back(make_preset_shape(name, 1.0));
+  shapes.push_back(PolyEllipsoid::ellipsoid(0.7, 0.3, 0.45));
+  std::uniform_real_distribution<double> len(0.3, 1.0), frac(0.2, 0.8);
+  for (int i = 0; i < 4; ++i) {
+    SemiAxes ax;
+    for (int k = 0; k < 3; ++k) {
+      const double total = 2.0 * len(rng), f = frac(rng);
+      ax[2 * k] = total * f;
+      ax[2 * k + 1] = total * (1.0 - f);
+    }
+    shapes.emplace_back(ax);
+  }
+  return shapes;
+}
+
+void expect_matches_exact(const PolyEllipsoid& a, const Pose& pa, const PolyEllipsoid& b, const test::ExactContact& e,
+                          const ContactResult& r, double length) {
+  const std::string config = format_contact_configuration(a, pa, b, e.pose_b);
+  ASSERT_EQ(r.status, ContactStatus::converged) << config;
+  // The goal is 1e-10 of the smaller size; the solver reaches round-off (~1e-15), so 1e-10 has
+  // five orders of margin and still catches any wrong local minimum or sloppy stop.
+  EXPECT_NEAR(r.penetration, e.penetration, 1e-10 * length) << config;
+  EXPECT_EQ(r.overlap, e.penetration > 0.0) << config;
+  // Normal and witnesses: an angle error theta moves the witnesses by ~ curvature radius * theta and
+  // P by ~ radius * theta^2, so depth 1e-15 implies angle ~1e-8 at worst; 1e-7 leaves margin.
+  EXPECT_LT((r.normal - e.normal).norm(), 1e-7) << config;
+  EXPECT_LT((r.witness_a - e.witness_a).norm(), 1e-6 * length) << config;
+  EXPECT_LT((r.witness_b - e.witness_b).norm(), 1e-6 * length) << config;
+  EXPECT_LT((r.witness_a - r.witness_b - r.penetration * r.normal).norm(), 1e-7 * length) << config;
+}
+
+TEST(ContactAnalytic, ExactConstructionsEllipsoidsAndPolyEllipsoids) {
+  std::mt19937_64 rng(2026);
+  const auto shapes = test_shapes(rng);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int cases = 0;
+  for (const auto& a : shapes)
+    for (const auto& b : shapes) {
+      const double length = std::min(a.min_semi_axis(), b.min_semi_axis());
+      const double limit = test::exact_depth_limit(a, b);
+      for (int i = 0; i < 6; ++i) {
+        const Pose pa(Eigen::Vector3d(u(rng), u(rng), u(rng)), test::random_rotation(rng));
+        // Separations down to -length, overlaps up to the exactness limit.
+        const double delta = -length + (limit + length) * u(rng);
+        const auto e = test::make_exact_contact(a, pa, b, test::random_rotation(rng), test::random_direction(rng), delta);
+        ContactCounters counters;
+        const ContactResult r = contact_analytic(a, pa, b, e.pose_b, {}, &counters);
+        expect_matches_exact(a, pa, b, e, r, length);
+        EXPECT_EQ(counters.queries, 1u);
+        ++cases;
+      }
+    }
+  EXPECT_EQ(cases, 600);
+}
+
+TEST(ContactAnalytic, CurvaturesAtTheWitnessPoints) {
+  // Axis-aligned ellipsoids touching along x: the witness of A is the tip (a1, 0, 0) with principal
+  // curvatures a1/a2^2 and a1/a3^2; B touches with its -x tip.
+  const auto a = PolyEllipsoid::ellipsoid(1.0, 0.5, 0.25);
+  const auto b = PolyEllipsoid::ellipsoid(0.4, 0.8, 0.6);
+  ContactOptions opt;
+  opt.compute_curvatures = true;
+  const ContactResult r = contact_analytic(a, at(0, 0, 0), b, at(1.0 + 0.4 - 0.01, 0, 0), opt);
+  ASSERT_EQ(r.status, ContactStatus::converged);
+  EXPECT_NEAR(r.penetration, 0.01, 1e-14);
+  EXPECT_NEAR(r.curvature_a.kappa_max, 1.0 / 0.0625, 1e-9);
+  EXPECT_NEAR(r.curvature_a.kappa_min, 1.0 / 0.25, 1e-9);
+  EXPECT_NEAR(std::abs(r.curvature_a.direction_max.z()), 1.0, 1e-9);
+  EXPECT_NEAR(r.curvature_b.kappa_max, 0.4 / 0.36, 1e-9);
+  EXPECT_NEAR(r.curvature_b.kappa_min, 0.4 / 0.64, 1e-9);
+  EXPECT_NEAR(std::abs(r.curvature_b.direction_min.y()), 1.0, 1e-9);
 }
 
 }  // namespace
