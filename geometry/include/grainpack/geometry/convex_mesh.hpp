@@ -18,6 +18,9 @@ struct ConvexMesh {
   std::vector<std::array<int, 3>> triangles;      ///< counter-clockwise seen from outside
   /// Enclosed volume by the divergence theorem (signed; positive for outward orientation).
   [[nodiscard]] double volume() const;
+  /// Centroid of the enclosed solid (divergence theorem), same frame as the vertices.
+  /// Precondition: non-zero volume.
+  [[nodiscard]] Eigen::Vector3d centroid() const;
 };
 
 struct MeshOptions {
@@ -26,8 +29,21 @@ struct MeshOptions {
   bool check_convexity = true;       ///< verify with CGAL's exact is_strongly_convex_3 (throws if not)
 };
 
-/// A closed, outward-oriented convex mesh of the shape in its body frame.
-/// Throws std::invalid_argument for a resolution below 12 vertices.
+/// The surface point set a mesh of `count` vertices is built from (body frame, exactly on the
+/// analytic surface up to round-off): points on the three octant seams (great circles x_k = 0 of
+/// the unit sphere, including the six axis points) plus a Fibonacci spiral set with the points
+/// nearer than half a spacing to a seam removed, each unit vector u mapped octant-wise by
+/// x_k = a_k^{sign u_k} u_k, so that sum_k (x_k / a_k)^2 = |u|^2 = 1. Deterministic; exactly
+/// `count` distinct points. Throws std::invalid_argument for count < 12.
+std::vector<Eigen::Vector3d> mesh_surface_points(const PolyEllipsoid& shape, int count);
+
+/// A closed, outward-oriented convex mesh of the shape in its body frame: the CGAL convex hull of
+/// mesh_surface_points(shape, options.vertices), so it has exactly options.vertices vertices and
+/// 2 * vertices - 4 triangles. Inscribed: the volume falls short of the shape's by O(1/vertices)
+/// (docs/mesh-accuracy.md) unless options.rescale_to_volume, which scales the vertices about the
+/// shape's centroid by (V_shape / V_mesh)^(1/3).
+/// Throws std::invalid_argument for a resolution below 12 vertices, std::runtime_error if the
+/// convexity check was requested and fails (it never should: report it as a bug with the shape).
 ConvexMesh make_convex_mesh(const PolyEllipsoid& shape, const MeshOptions& options = {});
 
 /// CGAL exact-predicate convexity check (is_strongly_convex_3 on a Surface_mesh); also false for a
