@@ -1,0 +1,141 @@
+#pragma once
+/// @file
+/// The contact validation suite: random relative poses of two shapes across the hard regimes
+/// (grazing of both signs, shallow, moderate and deep overlap, separation, near-coincident
+/// centres, contacts on octant seams) and agreement statistics of every contact method against
+/// the analytic answer and, where it is known in closed form, against the exact answer.
+/// `grainpack validate-contacts` prints these; tests/contact/test_cross_validation.cpp asserts
+/// bounds on them with fixed seeds.
+///
+/// Exact answers come from a Minkowski construction (docs/contact-methods.md): choose a unit n,
+/// place B so that s_B(-n) = s_A(n) - delta n. For delta <= 0 the two support points are the
+/// closest pair, so P = delta. For 0 < delta <= rho_A + rho_B (rho = smallest principal radius
+/// of curvature anywhere on the surface) a ball of radius rho_A + rho_B rolls freely inside the
+/// Minkowski difference (Blaschke's rolling theorem), so P = delta too.
+
+#include "grainpack/geometry/contact.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace grainpack {
+
+/// The hard regimes of issue 3, each drawn with its own distribution of the target penetration
+/// delta (L = the smaller minimum semi-axis of the pair):
+///  grazing_overlap    delta = +10^U(-12,-6) L
+///  grazing_separated  delta = -10^U(-12,-6) L
+///  shallow            delta = 10^U(-6,-2) L
+///  moderate           delta = U(0.01, 0.2) L
+///  deep               delta = U(0.2, 0.5) L (exact only below the rolling-ball bound)
+///  separated          delta = -U(0.001, 0.5) L
+///  near_coincident    centres |c_B - c_A| <= 1e-3 L, no construction (reference: analytic)
+///  seam               A's witness point on one or two octant planes, delta = +-10^U(-8,-2) L
+enum class ContactRegime : unsigned char {
+  grazing_overlap,
+  grazing_separated,
+  shallow,
+  moderate,
+  deep,
+  separated,
+  near_coincident,
+  seam,
+};
+inline constexpr int contact_regime_count = 8;
+[[nodiscard]] const char* to_string(ContactRegime r);
+
+/// One configuration of the suite, with the exact answer when the construction guarantees it.
+struct ContactCase {
+  PolyEllipsoid a;
+  Pose pose_a;
+  PolyEllipsoid b;
+  Pose pose_b;
+  ContactRegime regime = ContactRegime::moderate;
+  bool exact = false;            ///< penetration/normal/witnesses below are the exact answer
+  double penetration = 0.0;      ///< target delta (exact when `exact`), m
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< A to B
+  Eigen::Vector3d witness_a = Eigen::Vector3d::Zero();
+  Eigen::Vector3d witness_b = Eigen::Vector3d::Zero();
+};
+
+/// Smallest principal radius of curvature anywhere on the surface, m: over the eight octant
+/// ellipsoids, min_k a_k^2 / max_k a_k.
+[[nodiscard]] double min_curvature_radius(const PolyEllipsoid& shape);
+
+/// B placed with the given orientation so that s_B(-n) = s_A(n) - delta n (n need not be unit).
+/// `exact` is set when delta <= 0.9 (min_curvature_radius(a) + min_curvature_radius(b)) (the
+/// rolling-ball bound with a 10 % margin against round-off in the placement).
+[[nodiscard]] ContactCase make_constructed_case(const PolyEllipsoid& a, const Pose& pose_a, const PolyEllipsoid& b,
+                                                const Eigen::Quaterniond& orientation_b,
+                                                const Eigen::Vector3d& normal, double delta);
+
+/// `count` cases cycling through the regimes (case k has regime k mod contact_regime_count),
+/// uniform random orientations (Shoemake) and normals, A's centre uniform in [-L, L]^3.
+/// Deterministic for a given seed (own uniform generator on top of std::mt19937_64, no
+/// implementation-defined distributions).
+[[nodiscard]] std::vector<ContactCase> make_validation_cases(const PolyEllipsoid& a, const PolyEllipsoid& b,
+                                                             int count, std::uint64_t seed);
+
+/// Median, 99th percentile (nearest rank) and maximum of a set of errors.
+struct ErrorSummary {
+  double median = 0.0;
+  double p99 = 0.0;
+  double max = 0.0;
+  std::size_t samples = 0;
+};
+[[nodiscard]] ErrorSummary summarise_errors(std::vector<double> errors);
+
+/// Agreement of one method with one reference ("analytic": every case; "exact": the exact cases).
+struct MethodAgreement {
+  ContactMethod method = ContactMethod::analytic;
+  std::string reference;  ///< "analytic" or "exact"
+  ErrorSummary depth;     ///< |P - P_ref| / L
+  ErrorSummary normal;    ///< angle between n and n_ref, rad
+  ErrorSummary witness;   ///< max(|w_a - w_a,ref|, |w_b - w_b,ref|) / L
+  std::size_t queries = 0;
+  std::size_t failures = 0;       ///< status failed, or a non-finite field
+  std::size_t not_converged = 0;  ///< status not_converged
+  std::size_t nan_results = 0;    ///< any non-finite field (must be 0)
+  /// Opposite strict signs of P and P_ref where |P_ref| > sign_resolution L.
+  std::size_t sign_errors = 0;
+  double median_us = 0.0;  ///< median wall time per query, microseconds
+};
+
+struct ValidationOptions {
+  /// Methods to compare; empty = every method applicable to the shapes (fcl_ellipsoid only when
+  /// both are ellipsoids or spheres).
+  std::vector<ContactMethod> methods;
+  /// Accuracy knobs for every method (options.method is overwritten per method).
+  ContactOptions contact;
+  /// Sign errors are counted only where the reference |P| exceeds this fraction of L.
+  double sign_resolution = 1e-6;
+};
+
+struct ValidationReport {
+  std::string shape_a;  ///< semi-axes, as text
+  std::string shape_b;
+  int pairs = 0;
+  std::uint64_t seed = 0;
+  std::vector<MethodAgreement> rows;  ///< per method: vs analytic, then vs exact
+  /// Per-regime case counts (index = ContactRegime) and how many of them are exact.
+  std::vector<int> regime_cases;
+  int exact_cases = 0;
+  /// The worst case of each method vs analytic by depth error, as a pasteable configuration.
+  std::vector<std::string> worst_configurations;
+};
+
+/// Runs every method on every case (one ContactEngine, curvature off) and summarises.
+[[nodiscard]] ValidationReport validate_contacts(const std::vector<ContactCase>& cases,
+                                                 const ValidationOptions& options = {});
+
+/// The methods applicable to a pair of shapes, in the order analytic, libccd_gjk_epa,
+/// libccd_mpr, fcl_mesh, fcl_ellipsoid.
+[[nodiscard]] std::vector<ContactMethod> applicable_methods(const PolyEllipsoid& a, const PolyEllipsoid& b);
+
+[[nodiscard]] nlohmann::json to_json(const ValidationReport& report);
+/// A fixed-width human-readable table.
+[[nodiscard]] std::string format_table(const ValidationReport& report);
+
+}  // namespace grainpack
