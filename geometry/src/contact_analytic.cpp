@@ -20,8 +20,10 @@ namespace {
 
 bool finite(const Eigen::Vector3d& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 
+/// A usable orientation: finite and far enough from zero to normalise (the solver normalises).
 bool finite(const Eigen::Quaterniond& q) {
-  return std::isfinite(q.w()) && std::isfinite(q.x()) && std::isfinite(q.y()) && std::isfinite(q.z());
+  return std::isfinite(q.w()) && std::isfinite(q.x()) && std::isfinite(q.y()) && std::isfinite(q.z()) &&
+         q.coeffs().cwiseAbs().maxCoeff() > 1e-150;
 }
 
 /// Unit vector along v and its length without underflow or overflow for tiny or huge v.
@@ -240,7 +242,7 @@ void newton(const Problem& p, const Eigen::Vector3d& start, double tol, int max_
     Eigen::Vector3d t1, t2;
     tangent_basis(x.n, t1, t2);
     const double g1 = t1.dot(x.g), g2 = t2.dot(x.g);
-    const double gnorm = std::hypot(g1, g2);
+    const double gnorm = std::sqrt(g1 * g1 + g2 * g2);
     out.residual = gnorm / p.length;
     if (!std::isfinite(out.residual)) return;
     if (out.residual <= tol) {
@@ -256,7 +258,7 @@ void newton(const Problem& p, const Eigen::Vector3d& start, double tol, int max_
     const double k22 = hessian_form(x.sa, ta2, ta2) + hessian_form(x.sb, tb2, tb2) - x.f;
     const double k12 = hessian_form(x.sa, ta1, ta2) + hessian_form(x.sb, tb1, tb2);
     const double mean = 0.5 * (k11 + k22);
-    const double root = std::hypot(0.5 * (k11 - k22), k12);
+    const double root = std::sqrt(0.25 * (k11 - k22) * (k11 - k22) + k12 * k12);
     const double lambda_min = mean - root;
     const double shift = lambda_min >= shift_floor ? 0.0 : shift_floor - lambda_min;
     const double h11 = k11 + shift, h22 = k22 + shift;
@@ -267,7 +269,7 @@ void newton(const Problem& p, const Eigen::Vector3d& start, double tol, int max_
       u1 = -g1 / (std::abs(mean) + p.length);
       u2 = -g2 / (std::abs(mean) + p.length);
     }
-    double step = std::hypot(u1, u2);
+    double step = std::sqrt(u1 * u1 + u2 * u2);
     if (step > radius) {
       u1 *= radius / step;
       u2 *= radius / step;
@@ -526,6 +528,15 @@ ContactResult contact_plane(const PolyEllipsoid& a, const Pose& pose_a, const Pl
   r.status = ContactStatus::converged;
   r.iterations = 0;
   r.residual = 0.0;
+  if (!all_finite(r)) {  // e.g. semi-axes and coordinates whose products overflow
+    ContactResult failed;
+    failed.status = ContactStatus::failed;
+    failed.overlap = true;
+    failed.penetration = a.bounding_radius();
+    failed.normal = -m;
+    failed.residual = std::numeric_limits<double>::max();
+    return failed;
+  }
   return r;
 }
 
