@@ -145,6 +145,67 @@ std::string read_whole_file(const fs::path& file) {
   return contents;
 }
 
+// Reads a text file line by line through a fixed-size buffer (no copy of the whole file, no
+// per-line allocation). A returned line is valid until the next call to next().
+class LineReader {
+ public:
+  explicit LineReader(const fs::path& file) : file_name_(file.string()) {
+    file_ = std::fopen(file_name_.c_str(), "rb");
+    if (file_ == nullptr) throw PackingFileError(file_name_ + ": cannot open for reading: " + std::strerror(errno));
+    std::error_code ec;
+    size_ = static_cast<std::size_t>(fs::file_size(file, ec));
+    if (ec) size_ = 0;
+    buffer_.resize(chunk);
+  }
+  LineReader(const LineReader&) = delete;
+  LineReader& operator=(const LineReader&) = delete;
+  ~LineReader() { std::fclose(file_); }
+
+  [[nodiscard]] std::size_t file_size() const { return size_; }
+
+  /// The next line without its '\n'; false at end of file.
+  bool next(std::string_view& line) {
+    while (true) {
+      const char* begin = buffer_.data() + start_;
+      const void* nl = std::memchr(begin, '\n', end_ - start_);
+      if (nl != nullptr) {
+        const std::size_t len = static_cast<std::size_t>(static_cast<const char*>(nl) - begin);
+        line = std::string_view(begin, len);
+        start_ += len + 1;
+        return true;
+      }
+      if (eof_) {
+        if (start_ == end_) return false;
+        line = std::string_view(begin, end_ - start_);  // last line without a newline
+        start_ = end_;
+        return true;
+      }
+      // Move the partial line to the front and refill; grow if one line exceeds the buffer.
+      const std::size_t partial = end_ - start_;
+      std::memmove(buffer_.data(), begin, partial);
+      start_ = 0;
+      end_ = partial;
+      if (buffer_.size() - end_ < chunk / 2) buffer_.resize(buffer_.size() * 2);
+      const std::size_t got = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_);
+      if (got == 0) {
+        if (std::ferror(file_)) throw PackingFileError(file_name_ + ": read error: " + std::strerror(errno));
+        eof_ = true;
+      }
+      end_ += got;
+    }
+  }
+
+ private:
+  static constexpr std::size_t chunk = 1 << 20;
+  std::string file_name_;
+  std::FILE* file_ = nullptr;
+  std::size_t size_ = 0;
+  std::vector<char> buffer_;
+  std::size_t start_ = 0;
+  std::size_t end_ = 0;
+  bool eof_ = false;
+};
+
 // A temporary file beside the target that becomes the target on commit() and disappears otherwise.
 class AtomicFile {
  public:
@@ -239,27 +300,25 @@ const char* domain_kind_name(Domain::Kind kind) {
 // --- packing.csv ------------------------------------------------------------------------------------
 
 Packing read_packing_csv(const fs::path& file) {
-  const std::string contents = read_whole_file(file);
-  const std::string_view text(contents);
+  LineReader reader(file);
 
   Packing packing;
-  // Rough row count for reserve(): a 17-digit row is ~300 bytes.
-  packing.reserve(text.size() / 200 + 1);
+  // Rough row count for reserve(): a row with 17-digit numbers is ~270 bytes; over-reserving a
+  // little is cheaper than regrowing six arrays of a million entries.
+  const std::size_t expected_rows = reader.file_size() / 200 + 1;
+  packing.reserve(expected_rows);
 
   std::array<std::size_t, required_columns.size()> slot{};  // column index of each required field
   std::size_t field_count = 0;
   bool have_header = false;
   std::size_t line_no = 0;
-  std::size_t pos = 0;
   std::vector<Field> fields;
   fields.reserve(32);
   std::unordered_map<std::int64_t, std::size_t> id_line;  // id -> line of first use
-  id_line.reserve(text.size() / 200 + 1);
+  id_line.reserve(expected_rows);
 
-  while (pos < text.size()) {
-    const std::size_t eol = text.find('\n', pos);
-    std::string_view line = text.substr(pos, eol == std::string_view::npos ? std::string_view::npos : eol - pos);
-    pos = eol == std::string_view::npos ? text.size() : eol + 1;
+  std::string_view line;
+  while (reader.next(line)) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     const std::string_view content = trim(line);
