@@ -25,8 +25,24 @@ struct AssemblySpec {
 };
 
 /// N particles, major semi-length r_i drawn from spec.sizes with spec.seed; ids 0..N-1.
+/// The sizes are the first N draws of std::mt19937_64(seed) through SizeDistribution::sample, in
+/// id order, so a (spec, seed) pair names the same particles on every platform. Shapes are
+/// scaled_shape(shape_ratios, r_i), poses identity at the origin, domain unbounded.
 Packing make_assembly(const AssemblySpec& spec);
 /// The spec as JSON (for meta.json) and back.
 nlohmann::json assembly_spec_to_json(const AssemblySpec& spec);
+/// Inverse of assembly_spec_to_json; unknown keys, wrong types and invalid values are
+/// std::invalid_argument naming `where` and the key. Missing keys keep the AssemblySpec defaults.
+AssemblySpec assembly_spec_from_json(const nlohmann::json& j, const std::string& where = "assembly");
+
+/// SizeDistribution <-> JSON: {"kind": "truncated_lognormal", "r0": 1, "sigma": 0.25, "r_min": 0.2,
+/// "r_max": 2.5} | {"kind": "constant", "radius": 1} | {"kind": "uniform", "r_min", "r_max"} |
+/// {"kind": "discrete", "values": [...], "weights": [...] (optional)}. Lengths in metres.
+nlohmann::json size_distribution_to_json(const SizeDistribution& d);
+SizeDistribution size_distribution_from_json(const nlohmann::json& j, const std::string& where = "sizes");
+
+/// meta.json content of an assembly: {"method": "assembly", "seed", "parameters": spec, "sizes":
+/// summary of the drawn sizes (min, max, mean, analytic mean, solid volume)}.
+nlohmann::json assembly_meta(const AssemblySpec& spec, const Packing& assembly);
 
 }  // namespace grainpack

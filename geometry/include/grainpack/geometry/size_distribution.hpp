@@ -35,6 +35,24 @@ struct SizeDistribution {
   double sample(std::mt19937_64& rng) const;
   /// Human-readable one-line description, e.g. "truncated log-normal r0=1 sigma=0.25 on [0.2, 2.5] m".
   [[nodiscard]] std::string describe() const;
+  /// Mean radius E[r] (m), closed form for every kind.
+  [[nodiscard]] double mean() const;
+  /// Smallest and largest radius the distribution can produce (m).
+  [[nodiscard]] double support_min() const;
+  [[nodiscard]] double support_max() const;
 };
+
+namespace detail {
+/// Uniform number in the open interval (0, 1) from the top 53 bits of one generator word:
+/// (k + 1/2) 2^-53. Platform-independent (unlike std::uniform_real_distribution).
+double uniform_open01(std::mt19937_64& rng);
+/// Standard normal CDF Phi(z) and its complement 1 - Phi(z), both via std::erfc (full relative
+/// precision in their small tails).
+double standard_normal_cdf(double z);
+double standard_normal_ccdf(double z);
+/// Phi^{-1}(p) for p in (0, 1): Acklam's rational approximation refined by Halley steps on
+/// std::erfc; relative error ~1e-15 (tested). +-inf at p = 0, 1; NaN outside [0, 1].
+double inverse_standard_normal_cdf(double p);
+}  // namespace detail
 
 }  // namespace grainpack
