@@ -1,0 +1,330 @@
+// The deposition protocol of spec §2.2: particles placed without overlaps in a column above the
+// floor of an open-top container, at rest, dropped under gravity until at rest.
+
+#include "grainpack/dem/simulation.hpp"
+
+#include "grainpack/geometry/assembly.hpp"
+#include "grainpack/geometry/packing_io.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+#include <unordered_map>
+
+namespace grainpack {
+
+using Vec3 = Eigen::Vector3d;
+
+namespace {
+
+double bounding_radius(const PolyEllipsoid& s) {
+  return s.kind() == ShapeKind::sphere ? s.max_semi_axis() : s.bounding_radius_about_centroid();
+}
+
+/// Uniform double in [0, 1) from the top 53 bits (std:: distributions are implementation-defined).
+double uniform01(std::mt19937_64& rng) { return double(rng() >> 11) * 0x1.0p-53; }
+
+struct AssemblyStats {
+  double solid_volume = 0.0;
+  double mean_major_diameter = 0.0;
+  double max_bounding = 0.0;
+  double mean_bounding = 0.0;
+};
+
+AssemblyStats stats(const Packing& p) {
+  AssemblyStats s;
+  for (const auto& sh : p.shapes) {
+    s.solid_volume += sh.volume();
+    s.mean_major_diameter += 2.0 * sh.max_semi_axis();
+    s.max_bounding = std::max(s.max_bounding, bounding_radius(sh));
+    s.mean_bounding += bounding_radius(sh);
+  }
+  s.mean_major_diameter /= double(p.size());
+  s.mean_bounding /= double(p.size());
+  return s;
+}
+
+}  // namespace
+
+DemBoundary make_dem_boundary(const DemScene& scene, const Packing& assembly) {
+  if (assembly.size() == 0) throw std::invalid_argument("dem: empty assembly");
+  const AssemblyStats st = stats(assembly);
+  const double bed = scene.container.bed_height_diameters * st.mean_major_diameter;
+  DemBoundary b;
+  Plane floor;
+  floor.normal = Vec3::UnitZ();
+  floor.offset = 0.0;
+  b.planes.push_back(floor);
+  if (scene.container.kind == DemContainer::Kind::box) {
+    double w = scene.container.width;
+    if (w == 0.0) w = std::sqrt(st.solid_volume / (0.6 * bed));
+    w = std::max(w, 4.0 * st.max_bounding + 1e-9);
+    if (scene.container.width > 0.0 && scene.container.width < 2.0 * st.max_bounding)
+      throw std::invalid_argument("container.width = " + std::to_string(scene.container.width) +
+                                  " m is narrower than the largest particle (" +
+                                  std::to_string(2.0 * st.max_bounding) + " m)");
+    if (!scene.container.periodic_sides) {
+      for (int k = 0; k < 2; ++k) {
+        Plane lo, hi;
+        lo.normal = Vec3::Unit(k);
+        lo.offset = 0.0;
+        hi.normal = -Vec3::Unit(k);
+        hi.offset = -w;
+        b.planes.push_back(lo);
+        b.planes.push_back(hi);
+      }
+    }
+    b.domain.kind = Domain::Kind::box_container;
+    b.domain.lower = Vec3::Zero();
+    b.domain.upper = Vec3(w, w, bed);
+    b.domain.periodic_sides = scene.container.periodic_sides;
+  } else {
+    double r = scene.container.radius;
+    if (r == 0.0) r = std::sqrt(st.solid_volume / (0.6 * bed * std::numbers::pi));
+    r = std::max(r, 2.0 * st.max_bounding + 1e-9);
+    b.cylinder = CylinderWall{r, r, r};
+    b.domain.kind = Domain::Kind::cylinder_container;
+    b.domain.lower = Vec3::Zero();
+    b.domain.upper = Vec3(2 * r, 2 * r, bed);
+    b.domain.cylinder_radius = r;
+  }
+  return b;
+}
+
+Packing place_in_column(const Packing& assembly, const DemScene& scene, const DemBoundary& boundary,
+                        std::uint64_t seed) {
+  const std::size_t n = assembly.size();
+  const AssemblyStats st = stats(assembly);
+  const bool cylinder = boundary.cylinder.has_value();
+  const bool periodic = boundary.domain.is_periodic(0);
+  const double gap = scene.placement.gap * st.mean_bounding;
+  const double z0 = scene.placement.floor_gap * st.mean_bounding;
+  const double wx = boundary.domain.upper.x() - boundary.domain.lower.x();
+  const double wy = boundary.domain.upper.y() - boundary.domain.lower.y();
+  const double area = cylinder ? std::numbers::pi * boundary.cylinder->radius * boundary.cylinder->radius : wx * wy;
+  double bound_volume = 0.0;
+  for (const auto& s : assembly.shapes) bound_volume += 4.0 / 3.0 * std::numbers::pi * std::pow(bounding_radius(s), 3);
+  double height = bound_volume / (scene.placement.column_fraction * area);
+
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return bounding_radius(assembly.shapes[a]) > bounding_radius(assembly.shapes[b]);
+  });
+
+  const double cell = 2.0 * st.max_bounding + gap;
+  const int ncx = std::max(1, int(wx / cell)), ncy = std::max(1, int(wy / cell));
+  const double cx = wx / ncx, cy = wy / ncy;
+  auto key = [](std::int64_t ix, std::int64_t iy, std::int64_t iz) {
+    return (ix & 0x1FFFFF) | ((iy & 0x1FFFFF) << 21) | ((iz & 0x1FFFFF) << 42);
+  };
+  std::unordered_map<std::int64_t, std::vector<std::uint32_t>> grid;
+  std::vector<Vec3> centre(n);
+  std::vector<Pose> poses(n);
+  std::vector<char> placed(n, 0);
+  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ULL + 0xD1B54A32D192ED03ULL);
+  const Vec3 lo = boundary.domain.lower;
+  ContactOptions narrow;
+  narrow.relative_tolerance = 1e-9;
+
+  for (std::size_t idx : order) {
+    const PolyEllipsoid& sh = assembly.shapes[idx];
+    const double r = bounding_radius(sh);
+    const bool sphere = sh.kind() == ShapeKind::sphere;
+    int tries = 0;
+    std::uint64_t total_tries = 0;
+    for (;;) {
+      if (++tries > scene.placement.max_tries) {
+        height *= 1.02;
+        tries = 0;
+      }
+      if (++total_tries > 1000ull * std::uint64_t(scene.placement.max_tries))
+        throw std::runtime_error("dem placement: cannot place particle id " + std::to_string(assembly.ids[idx]) +
+                                 " (bounding radius " + std::to_string(r) + " m) in the container");
+      Vec3 c;
+      if (cylinder) {
+        const double rc = boundary.cylinder->radius - r - gap;
+        if (rc <= 0.0) throw std::invalid_argument("dem placement: particle wider than the cylinder");
+        double px, py;
+        do {
+          px = (2.0 * uniform01(rng) - 1.0) * rc;
+          py = (2.0 * uniform01(rng) - 1.0) * rc;
+        } while (px * px + py * py > rc * rc);
+        c.x() = boundary.cylinder->centre_x + px;
+        c.y() = boundary.cylinder->centre_y + py;
+      } else if (periodic) {
+        c.x() = lo.x() + uniform01(rng) * wx;
+        c.y() = lo.y() + uniform01(rng) * wy;
+      } else {
+        const double span_x = wx - 2.0 * (r + gap), span_y = wy - 2.0 * (r + gap);
+        if (span_x <= 0.0 || span_y <= 0.0) throw std::invalid_argument("dem placement: particle wider than the box");
+        c.x() = lo.x() + r + gap + uniform01(rng) * span_x;
+        c.y() = lo.y() + r + gap + uniform01(rng) * span_y;
+      }
+      const double zspan = std::max(height, 2.0 * r) - 2.0 * r;
+      c.z() = lo.z() + z0 + r + uniform01(rng) * zspan;
+      Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+      if (!sphere) q = uniform_quaternion(uniform01(rng), uniform01(rng), uniform01(rng));
+      const Pose pose(c - q * sh.centroid(), q);
+
+      const std::int64_t ix = std::int64_t(std::floor((c.x() - lo.x()) / cx));
+      const std::int64_t iy = std::int64_t(std::floor((c.y() - lo.y()) / cy));
+      const std::int64_t iz = std::int64_t(std::floor((c.z() - lo.z()) / cell));
+      bool ok = true;
+      for (std::int64_t dx = -1; dx <= 1 && ok; ++dx)
+        for (std::int64_t dy = -1; dy <= 1 && ok; ++dy)
+          for (std::int64_t dz = -1; dz <= 1 && ok; ++dz) {
+            std::int64_t jx = ix + dx, jy = iy + dy;
+            if (periodic) {
+              jx = ((jx % ncx) + ncx) % ncx;
+              jy = ((jy % ncy) + ncy) % ncy;
+            }
+            const auto it = grid.find(key(jx, jy, iz + dz));
+            if (it == grid.end()) continue;
+            for (std::uint32_t j : it->second) {
+              Vec3 d = c - centre[j];
+              if (periodic) {
+                d.x() -= wx * std::round(d.x() / wx);
+                d.y() -= wy * std::round(d.y() / wy);
+              }
+              const double rj = bounding_radius(assembly.shapes[j]);
+              const double dmin = r + rj + gap;
+              if (d.squaredNorm() >= dmin * dmin) continue;
+              if (sphere && assembly.shapes[j].kind() == ShapeKind::sphere) {
+                ok = false;
+                break;
+              }
+              // Bounding spheres overlap: ask the narrow phase whether the bodies keep the gap.
+              Pose pj = poses[j];
+              pj.position += (c - centre[j]) - d;  // periodic image of j next to the candidate
+              const ContactResult res = contact_analytic(sh, pose, assembly.shapes[j], pj, narrow);
+              if (res.overlap || res.penetration > -gap || res.status == ContactStatus::failed) {
+                ok = false;
+                break;
+              }
+            }
+          }
+      if (!ok) continue;
+      centre[idx] = c;
+      poses[idx] = pose;
+      placed[idx] = 1;
+      grid[key(periodic ? ((ix % ncx) + ncx) % ncx : ix, periodic ? ((iy % ncy) + ncy) % ncy : iy, iz)].push_back(
+          std::uint32_t(idx));
+      break;
+    }
+  }
+  Packing out = assembly;
+  out.poses = poses;
+  out.domain = boundary.domain;
+  return out;
+}
+
+DepositionResult run_deposition(const DemScene& scene, const std::function<void(const DemProgress&)>& progress,
+                                const std::function<void(const DemSystem&, int)>& frame) {
+  scene.validate();
+  Packing assembly;
+  if (scene.assembly_file) {
+    assembly = read_packing(*scene.assembly_file);
+  } else {
+    assembly = make_assembly(scene.assembly);
+  }
+  const DemBoundary boundary = make_dem_boundary(scene, assembly);
+  const Packing initial = place_in_column(assembly, scene, boundary, scene.assembly.seed);
+  return run_deposition(scene, initial, boundary, progress, frame);
+}
+
+DepositionResult run_deposition(const DemScene& scene, const Packing& initial, const DemBoundary& boundary,
+                                const std::function<void(const DemProgress&)>& progress,
+                                const std::function<void(const DemSystem&, int)>& frame) {
+  DemSystem sys(initial, scene, boundary);
+  DepositionResult res;
+  res.boundary = boundary;
+  double z_top = 0.0, r_mean = 0.0, d_mean = 0.0;
+  for (std::size_t i = 0; i < initial.size(); ++i) {
+    z_top = std::max(z_top, sys.centroid(i).z() + bounding_radius(initial.shapes[i]));
+    r_mean += bounding_radius(initial.shapes[i]);
+    d_mean += 2.0 * initial.shapes[i].max_semi_axis();
+  }
+  r_mean /= double(initial.size());
+  d_mean /= double(initial.size());
+  res.placement_height = z_top;
+  const double g = scene.effects.gravity ? scene.gravity : 0.0;
+  // No rest check before the top of the column could have reached the floor.
+  const double t_fall = g > 0.0 ? std::sqrt(2.0 * std::max(z_top, 0.0) / g) : 0.0;
+  const double v_rest = scene.rest.speed_ratio * std::sqrt(g * r_mean);
+  const std::uint64_t check_steps =
+      std::max<std::uint64_t>(1, std::uint64_t(std::llround(scene.rest.check_interval / sys.time_step())));
+  const std::uint64_t frame_steps =
+      scene.output.frame_interval > 0.0
+          ? std::max<std::uint64_t>(1, std::uint64_t(std::llround(scene.output.frame_interval / sys.time_step())))
+          : 0;
+  int frame_no = 0;
+  if (frame && frame_steps) frame(sys, frame_no++);
+  auto wall0 = std::chrono::steady_clock::now();
+  auto last_report = wall0;
+  std::uint64_t last_steps = 0;
+  bool quiet_before = false;
+  double quiet_since = 0.0;
+  while (sys.time() < scene.rest.max_time) {
+    std::uint64_t chunk = check_steps;
+    if (frame_steps) chunk = std::min(chunk, frame_steps - sys.steps() % frame_steps);
+    sys.step(chunk);
+    if (frame_steps && frame && sys.steps() % frame_steps == 0) frame(sys, frame_no++);
+    const double ratio = sys.mean_kinetic_ratio();
+    const double vmax = sys.max_speed();
+    const bool quiet = g > 0.0 && sys.time() > t_fall && ratio < scene.rest.kinetic_ratio && vmax < v_rest;
+    const auto now = std::chrono::steady_clock::now();
+    if (progress && scene.output.progress_interval > 0.0 &&
+        std::chrono::duration<double>(now - last_report).count() >= scene.output.progress_interval) {
+      DemProgress p;
+      p.time = sys.time();
+      p.steps = sys.steps();
+      p.steps_per_second = double(sys.steps() - last_steps) / std::chrono::duration<double>(now - last_report).count();
+      double ke = 0.0;
+      for (std::size_t i = 0; i < sys.size(); ++i) ke += 0.5 * sys.mass(i) * sys.velocity(i).squaredNorm();
+      p.kinetic_energy = ke;
+      p.moving = sys.moving_count(v_rest);
+      p.particles = sys.size();
+      progress(p);
+      last_report = now;
+      last_steps = sys.steps();
+    }
+    if (quiet && quiet_before) {
+      res.settled = true;
+      res.rest_time = quiet_since;
+      break;
+    }
+    if (quiet && !quiet_before) quiet_since = sys.time();
+    quiet_before = quiet;
+  }
+  if (frame && frame_steps && sys.steps() % frame_steps != 0) frame(sys, frame_no++);
+  res.packing = sys.packing();
+  res.contacts = sys.contacts();
+  res.energy = sys.energy();
+  res.timings = sys.timings();
+  res.contact_counters = sys.contact_counters();
+  res.composition = sys.composition();
+  res.time_step = sys.time_step();
+  res.rayleigh_time = sys.rayleigh_time();
+  res.steps = sys.steps();
+  res.simulated_time = sys.time();
+  res.mean_kinetic_ratio = sys.mean_kinetic_ratio();
+  res.max_speed = sys.max_speed();
+  double sum = 0.0, mx = 0.0;
+  std::size_t cnt = 0;
+  for (const auto& c : res.contacts)
+    if (c.wall < 0) {
+      sum += c.overlap / d_mean;
+      mx = std::max(mx, c.overlap / d_mean);
+      ++cnt;
+    }
+  res.mean_overlap_ratio = cnt ? sum / double(cnt) : 0.0;
+  res.max_overlap_ratio = mx;
+  return res;
+}
+
+}  // namespace grainpack
