@@ -560,11 +560,24 @@ ContactResult contact_analytic(const PolyEllipsoid& a, const Pose& pose_a, const
   } else {
     r = solve_support_contact(a, pose_a, b, pose_b, options, false);
     if (r.status != ContactStatus::converged) {
+      // Fallback 1: dense starts, ten times the iteration cap.
       ContactResult second = solve_support_contact(a, pose_a, b, pose_b, options, true);
       second.iterations += r.iterations;
       if (second.status == ContactStatus::converged && all_finite(second)) {
         second.status = ContactStatus::fallback_used;
         r = second;
+      } else {
+        // Fallback 2: libccd GJK+EPA on the same support functions (robust, ~1e-5 accurate).
+        ContactOptions ccd_options = options;
+        ccd_options.method = ContactMethod::libccd_gjk_epa;
+        ContactResult third = contact_libccd(a, pose_a, b, pose_b, ccd_options, nullptr);
+        if (third.status == ContactStatus::converged && all_finite(third)) {
+          third.status = ContactStatus::fallback_used;
+          third.iterations += second.iterations;
+          r = third;
+        } else if (all_finite(second) && (!all_finite(r) || second.penetration < r.penetration)) {
+          r = second;  // the better non-converged iterate (f at any n bounds P from above)
+        }
       }
     }
     if (!all_finite(r)) {

@@ -222,5 +222,35 @@ TEST(ContactAnalytic, CurvaturesAtTheWitnessPoints) {
   EXPECT_NEAR(std::abs(r.curvature_b.direction_min.y()), 1.0, 1e-9);
 }
 
+TEST(ContactAnalytic, FallbackWhenThePrimaryRunIsCutShortAndCountersAddUp) {
+  // One Newton step cannot converge from a cold start; the dense fallback (ten times the cap, many
+  // starts) must, and the counters must say so.
+  std::mt19937_64 rng(99);
+  const auto a = make_preset_shape("carrot", 1.0);
+  const auto b = make_preset_shape("oblate", 0.8);
+  ContactOptions opt;
+  opt.max_iterations = 1;
+  ContactCounters counters;
+  int fallbacks = 0;
+  std::uint64_t iterations = 0;
+  for (int i = 0; i < 20; ++i) {
+    const Pose pa(Eigen::Vector3d(0.1, 0.2, 0.3), test::random_rotation(rng));
+    const auto e = test::make_exact_contact(a, pa, b, test::random_rotation(rng), test::random_direction(rng),
+                                            0.05 * (i - 10) * 0.4);
+    const ContactResult r = contact_analytic(a, pa, b, e.pose_b, opt, &counters);
+    iterations += static_cast<std::uint64_t>(r.iterations);
+    if (r.status == ContactStatus::fallback_used) ++fallbacks;
+    ASSERT_NE(r.status, ContactStatus::failed) << format_contact_configuration(a, pa, b, e.pose_b);
+    if (r.status != ContactStatus::not_converged) {
+      EXPECT_NEAR(r.penetration, e.penetration, 1e-10 * 0.32) << format_contact_configuration(a, pa, b, e.pose_b);
+    }
+  }
+  EXPECT_GT(fallbacks, 10);
+  EXPECT_EQ(counters.queries, 20u);
+  EXPECT_EQ(counters.fallbacks, static_cast<std::uint64_t>(fallbacks));
+  EXPECT_EQ(counters.iterations, iterations);
+  EXPECT_EQ(counters.failures, 0u);
+}
+
 }  // namespace
 }  // namespace grainpack
