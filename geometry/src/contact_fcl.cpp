@@ -105,6 +105,23 @@ ContactResult ContactEngine::FclCache::query(const PolyEllipsoid& a, const Pose&
   rel = std::clamp(rel, fcl_min_relative_tolerance, 1e-2);
   const double tol = rel * f.scale;
 
+  if (options.method == ContactMethod::fcl_ellipsoid) {
+    // FCL's EPA has no iteration cap and a linear nearest-face search, so its cost grows like
+    // faces^2 with faces ~ P / s when the Minkowski difference is nearly a sphere centred near
+    // the origin (measured, two spheres of radii 1 and 0.8 at centre distance s: 0.7 ms at s = 0.5,
+    // 57 ms at 0.1, 5.3 s at 0.01, and effectively a hang below). The spread of the distance
+    // from the origin to the boundary of A - B is at least (max - min semi-axis of A and of B)
+    // plus s; when it is below a fifth of the overlap, FCL is not called and the query reports
+    // `failed` with the centre-line answer (exact for two spheres, an upper bound otherwise).
+    const double s = f.b.centre.norm() * f.scale;
+    const double spread = (a.max_semi_axis() - a.min_semi_axis()) + (b.max_semi_axis() - b.min_semi_axis()) + s;
+    const double upper = (s > 0.0 ? overlap_along(f, f.b.centre / f.b.centre.norm())
+                                  : overlap_along(f, Eigen::Vector3d::UnitZ())) * f.scale;
+    if (spread < 0.2 * upper) {
+      r = centre_line_guess(f);
+      return r;
+    }
+  }
   const fcl::Transform3d tfa = transform_in(pose_a, f.origin);
   const fcl::Transform3d tfb = transform_in(pose_b, f.origin);
   fcl::DistanceRequestd request(true, true, 0.0, 0.0, tol, fcl::GST_LIBCCD);

@@ -220,54 +220,71 @@ ContactResult contact_libccd(const PolyEllipsoid& a, const Pose& pose_a, const P
   ccd.mpr_tolerance = tol;
   ccd.dist_tolerance = tol;
 
-  ccd_real_t depth = 0.0;
-  ccd_vec3_t dir{}, pos{};
-  const bool mpr = options.method == ContactMethod::libccd_mpr;
-  const int rc = mpr ? ccdMPRPenetration(&f.a, &f.b, &ccd, &depth, &dir, &pos)
-                     : ccdGJKPenetration(&f.a, &f.b, &ccd, &depth, &dir, &pos);
-  if (rc == 0) {
+  // An overlap answer from libccd, with the a-posteriori residual |g(n) - depth| (g(n) >= P for
+  // every n). Returns false if libccd handed back non-finite numbers.
+  auto from_libccd = [&](ccd_real_t depth, const ccd_vec3_t& dir, const ccd_vec3_t& pos, ContactResult& out) {
     // libccd: translating B by +depth dir separates the pair, so dir is our normal (A to B);
     // pos is libccd's contact position, taken as the midpoint of the witness points, which sit
     // depth/2 either side of it along dir (witness_a - witness_b = P n by construction).
     Eigen::Vector3d n(dir.v[0], dir.v[1], dir.v[2]);
     const double nn = n.norm();
     const Eigen::Vector3d p(pos.v[0], pos.v[1], pos.v[2]);
-    if (nn > 0.0 && std::isfinite(nn) && std::isfinite(depth) && all_finite(p)) {
-      n /= nn;
-      set_world_result(r, f, depth, n, p + 0.5 * depth * n, p - 0.5 * depth * n);
-      r.overlap = true;
-      r.status = ContactStatus::converged;
-      // A-posteriori check: g(n) >= P_true, and EPA's depth is a lower bound on g(n).
-      r.residual = std::abs(overlap_along(f, n) - depth);
-    } else {
-      r = centre_line_guess(f);
-    }
-  }
-  // Sanity check of an overlap answer: g(n) >= P_true >= (EPA depth - tolerance), so a residual
-  // g(n) - depth of more than 1e-2 L means libccd's direction is wrong, not just inaccurate. We
-  // saw it only for grazing overlaps below libccd's resolution (P < sqrt(tol) L), where EPA's
-  // nearest face can point the wrong way (n flipped, g(n) ~ size). Then our GJK decides.
-  const bool implausible = rc == 0 && !mpr && r.residual > 1e-2;
-  if (rc == -1 || implausible) {
-    // Separated according to libccd: its 2.1 API returns no distance, so run our GJK distance on
+    if (!(nn > 0.0) || !std::isfinite(nn) || !std::isfinite(depth) || !all_finite(p)) return false;
+    n /= nn;
+    set_world_result(out, f, depth, n, p + 0.5 * depth * n, p - 0.5 * depth * n);
+    out.overlap = true;
+    out.status = ContactStatus::converged;
+    out.residual = std::abs(overlap_along(f, n) - depth);
+    return true;
+  };
+
+  ccd_real_t depth = 0.0;
+  ccd_vec3_t dir{}, pos{};
+  const bool mpr = options.method == ContactMethod::libccd_mpr;
+  const int rc = mpr ? ccdMPRPenetration(&f.a, &f.b, &ccd, &depth, &dir, &pos)
+                     : ccdGJKPenetration(&f.a, &f.b, &ccd, &depth, &dir, &pos);
+  bool have = rc == 0 && from_libccd(depth, dir, pos, r);
+  if (rc == -1) {
+    // Separated according to libccd: libccd 2.1 returns no distance, so run our GJK distance on
     // the same support functions (same tolerance, units of L).
     const GjkDistanceResult g = gjk_distance(f, tol, gjk_distance_max_iterations);
     r.iterations = g.iterations;
+    r.residual = g.gap;
     if (g.overlap) {
-      // libccd's GJK missed an overlap that ours encloses: it is below libccd's resolution
-      // (~1e-5 L, ECOSYSTEM §2). Report touching, along the best separating direction found.
+      // An overlap below libccd's GJK resolution (~1e-5 L, ECOSYSTEM §2) that ours encloses:
+      // report touching along the best separating direction found.
       set_world_result(r, f, 0.0, g.normal, g.witness_a, g.witness_b);
-      r.overlap = false;
-      r.status = implausible ? ContactStatus::fallback_used : ContactStatus::not_converged;
-      r.residual = g.gap;
+      r.status = ContactStatus::not_converged;
     } else {
       set_world_result(r, f, -g.distance, g.normal, g.witness_a, g.witness_b);
-      r.status = implausible ? ContactStatus::fallback_used
-                             : (g.converged ? ContactStatus::converged : ContactStatus::not_converged);
-      r.residual = g.gap;
+      r.status = g.converged ? ContactStatus::converged : ContactStatus::not_converged;
     }
-  } else if (rc != 0) {
-    r = centre_line_guess(f);  // -2: allocation failure inside libccd
+  } else if (have && !mpr && r.residual > 1e-2) {
+    // EPA's direction is wrong, not just inaccurate: g(n) exceeds its depth by more than 1e-2 L.
+    // Measured on libccd 2.1 for (i) grazing pairs below its resolution, where the nearest face
+    // can point the wrong way (n flipped), and (ii) deep overlaps and near-coincident centres,
+    // where EPA stops early (two unit spheres 1e-3 apart: depth 7e-16 instead of 1.8). Our GJK
+    // tells them apart: separated -> its distance; touching (upper bound g(n) <= sqrt(tol) L) ->
+    // that bound; deep -> libccd's MPR, whose centre-line depth is an upper bound of P, so an
+    // overlap is never under-reported.
+    const GjkDistanceResult g = gjk_distance(f, tol, gjk_distance_max_iterations);
+    const double upper = overlap_along(f, g.normal);
+    if (!g.overlap) {
+      set_world_result(r, f, -g.distance, g.normal, g.witness_a, g.witness_b);
+      r.residual = g.gap;
+    } else if (upper <= std::sqrt(tol)) {
+      set_world_result(r, f, std::max(upper, 0.0), g.normal, g.witness_a, g.witness_b);
+      r.residual = g.gap;
+    } else {
+      ContactResult m;
+      ccd_real_t mdepth = 0.0;
+      ccd_vec3_t mdir{}, mpos{};
+      if (ccdMPRPenetration(&f.a, &f.b, &ccd, &mdepth, &mdir, &mpos) == 0 && from_libccd(mdepth, mdir, mpos, m)) r = m;
+    }
+    r.iterations = g.iterations;
+    r.status = ContactStatus::fallback_used;
+  } else if (!have) {
+    r = centre_line_guess(f);  // -2 (allocation failure inside libccd) or non-finite output
   }
   if (!result_finite(r)) r = centre_line_guess(f);
   if (options.compute_curvatures) fill_curvatures(r, a, pose_a, b, pose_b);
