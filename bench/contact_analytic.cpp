@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <random>
 #include <string>
 #include <vector>
@@ -17,6 +18,14 @@
 namespace {
 
 using namespace grainpack;
+
+/// This thread's CPU time in seconds: unlike the wall clock it does not count the time other jobs
+/// on the shared cores take from us (the per-call overhead is ~50 ns, small against the calls timed).
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 struct Pair {
   std::string name;
@@ -147,50 +156,76 @@ void BM_HardRegime(benchmark::State& state) {
   double nans = 0, wrong_sign = 0, failed = 0, not_converged = 0, fallbacks = 0, depth_bad = 0, exact_cases = 0;
   double worst = 0.0;
   double seconds = 0.0;
+  // Pairs are generated in batches and the solver calls of a batch timed together with this
+  // thread's CPU clock (one clock read per batch: the clock is a system call here).
+  struct Item {
+    const PolyEllipsoid* a;
+    const PolyEllipsoid* b;
+    Pose pa, pb;
+    double delta, far;
+    Eigen::Vector3d witness_b;
+  };
+  constexpr int batch = 4096;
+  std::vector<Item> items(batch);
+  std::vector<ContactResult> results(batch);
   for (auto _ : state) {
     std::mt19937_64 rng(424242);
     std::uniform_real_distribution<double> u(0.0, 1.0);
-    for (int i = 0; i < total; ++i) {
-      // Size ratio up to 12.5: A is 2.5 m in 20 % of the pairs, B is 0.2 m in 20 %.
-      const std::size_t ia = static_cast<std::size_t>(u(rng) * shapes.size()) + (u(rng) < 0.2 ? shapes.size() : 0);
-      const std::size_t ib = static_cast<std::size_t>(u(rng) * shapes.size()) + (u(rng) < 0.2 ? shapes.size() : 0);
-      const PolyEllipsoid& a = big[ia];
-      const PolyEllipsoid& b = small[ib];
-      const double length = std::min(a.min_semi_axis(), b.min_semi_axis());
-      const double far = (u(rng) < 0.1) ? 1e6 : 1.0;                          // 10 % near 1e6 m
-      const Pose pa(far * test::random_direction(rng), test::random_rotation(rng));
-      const double regime = u(rng);
-      double delta;
-      if (regime < 0.5) {  // grazing, both signs, 1e-12 .. 1e-6 of the size
-        delta = (u(rng) < 0.5 ? -1.0 : 1.0) * length * std::pow(10.0, -12.0 + 6.0 * u(rng));
-      } else if (regime < 0.8) {  // ordinary separations and overlaps
-        delta = length * (-0.5 + 0.7 * u(rng));
-      } else {  // deep: up to 50 % of the smaller size
-        delta = length * (0.2 + 0.3 * u(rng));
+    for (int done = 0; done < total; done += batch) {
+      const int count = std::min(batch, total - done);
+      for (int i = 0; i < count; ++i) {
+        Item& it = items[static_cast<std::size_t>(i)];
+        // Size ratio up to 12.5: A is 2.5 m in 20 % of the pairs, B is 0.2 m in 20 %.
+        const std::size_t ia = static_cast<std::size_t>(u(rng) * shapes.size()) + (u(rng) < 0.2 ? shapes.size() : 0);
+        const std::size_t ib = static_cast<std::size_t>(u(rng) * shapes.size()) + (u(rng) < 0.2 ? shapes.size() : 0);
+        it.a = &big[ia];
+        it.b = &small[ib];
+        const double length = std::min(it.a->min_semi_axis(), it.b->min_semi_axis());
+        it.far = (u(rng) < 0.1) ? 1e6 : 1.0;  // 10 % near 1e6 m
+        it.pa = Pose(it.far * test::random_direction(rng), test::random_rotation(rng));
+        const double regime = u(rng);
+        if (regime < 0.5) {  // grazing, both signs, 1e-12 .. 1e-6 of the size
+          it.delta = (u(rng) < 0.5 ? -1.0 : 1.0) * length * std::pow(10.0, -12.0 + 6.0 * u(rng));
+        } else if (regime < 0.8) {  // ordinary separations and overlaps
+          it.delta = length * (-0.5 + 0.7 * u(rng));
+        } else {  // deep: up to 50 % of the smaller size
+          it.delta = length * (0.2 + 0.3 * u(rng));
+        }
+        const auto e = test::make_exact_contact(*it.a, it.pa, *it.b, test::random_rotation(rng),
+                                                test::random_direction(rng), it.delta);
+        it.pb = e.pose_b;
+        it.witness_b = e.witness_b;
       }
-      const auto e = test::make_exact_contact(a, pa, b, test::random_rotation(rng), test::random_direction(rng), delta);
-      const auto t0 = std::chrono::steady_clock::now();
-      const ContactResult r = contact_analytic(a, pa, b, e.pose_b);
-      seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const bool finite = std::isfinite(r.penetration) && r.normal.allFinite() && r.witness_a.allFinite() &&
-                          r.witness_b.allFinite();
-      if (!finite) ++nans;
-      if (r.status == ContactStatus::failed) ++failed;
-      if (r.status == ContactStatus::not_converged) ++not_converged;
-      if (r.status == ContactStatus::fallback_used) ++fallbacks;
-      // The exact construction's rounding: positions near 1e6 m carry ulp(1e6) ~ 1.2e-10 m, so the
-      // sign is decidable only for |delta| above a few ulps of the coordinates.
-      const double resolvable = 16.0 * std::numeric_limits<double>::epsilon() * (far + 3.0);
-      if (std::abs(delta) > resolvable) {
-        const bool inside = a.implicit(pa.to_body(e.witness_b)) < 0.0;
-        if (delta < 0.0 && r.overlap) ++wrong_sign;
-        if (delta > 0.0 && inside && !r.overlap) ++wrong_sign;
+      const double t0 = thread_cpu_seconds();
+      for (int i = 0; i < count; ++i) {
+        const Item& it = items[static_cast<std::size_t>(i)];
+        results[static_cast<std::size_t>(i)] = contact_analytic(*it.a, it.pa, *it.b, it.pb);
       }
-      if (delta <= test::exact_depth_limit(a, b) && far == 1.0) {
-        ++exact_cases;
-        const double err = std::abs(r.penetration - delta) / length;
-        worst = std::max(worst, err);
-        if (err > 1e-10) ++depth_bad;
+      seconds += thread_cpu_seconds() - t0;
+      for (int i = 0; i < count; ++i) {
+        const Item& it = items[static_cast<std::size_t>(i)];
+        const ContactResult& r = results[static_cast<std::size_t>(i)];
+        const double length = std::min(it.a->min_semi_axis(), it.b->min_semi_axis());
+        const bool finite = std::isfinite(r.penetration) && r.normal.allFinite() && r.witness_a.allFinite() &&
+                            r.witness_b.allFinite();
+        if (!finite) ++nans;
+        if (r.status == ContactStatus::failed) ++failed;
+        if (r.status == ContactStatus::not_converged) ++not_converged;
+        if (r.status == ContactStatus::fallback_used) ++fallbacks;
+        // The exact construction's rounding: positions near 1e6 m carry ulp(1e6) ~ 1.2e-10 m, so
+        // the sign is decidable only for |delta| above a few ulps of the coordinates.
+        const double resolvable = 16.0 * std::numeric_limits<double>::epsilon() * (it.far + 3.0);
+        if (std::abs(it.delta) > resolvable) {
+          const bool inside = it.a->implicit(it.pa.to_body(it.witness_b)) < 0.0;
+          if (it.delta < 0.0 && r.overlap) ++wrong_sign;
+          if (it.delta > 0.0 && inside && !r.overlap) ++wrong_sign;
+        }
+        if (it.delta <= test::exact_depth_limit(*it.a, *it.b) && it.far == 1.0) {
+          ++exact_cases;
+          const double err = std::abs(r.penetration - it.delta) / length;
+          worst = std::max(worst, err);
+          if (err > 1e-10) ++depth_bad;
+        }
       }
     }
   }
@@ -203,7 +238,52 @@ void BM_HardRegime(benchmark::State& state) {
   state.counters["exact_cases"] = exact_cases;
   state.counters["depth_err_gt_1e-10"] = depth_bad;
   state.counters["depth_err_max"] = worst;
-  state.counters["mean_us"] = 1e6 * seconds / total;
+  state.counters["mean_cpu_us"] = 1e6 * seconds / total;
+}
+
+/// Deep overlaps past the rolling-ball certificate, where f has several local minima and the
+/// solver's multi-start decides: random centres within 0.6 of the summed major semi-axes, judged by
+/// the brute-force oracle (40 000 directions + compass refinement from 24 basins).
+void BM_DeepOracle(benchmark::State& state) {
+  const int total = static_cast<int>(state.range(0));
+  const std::vector<PolyEllipsoid> shapes = {
+      make_preset_shape("prolate", 1.0), make_preset_shape("oblate", 1.0), make_preset_shape("carrot", 1.0),
+      make_preset_shape("half-dome", 1.0), PolyEllipsoid::ellipsoid(1.0, 0.1, 0.1),
+      PolyEllipsoid::ellipsoid(1.0, 1.0, 0.1), PolyEllipsoid(SemiAxes{1.0, 0.1, 0.1, 0.1, 0.1, 0.1}),
+      PolyEllipsoid(SemiAxes{1.0, 0.3, 0.2, 0.15, 0.4, 0.1})};
+  double mismatches = 0, worst = 0, uncertified = 0, seconds = 0, iterations = 0;
+  for (auto _ : state) {
+    std::mt19937_64 rng(777);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (int i = 0; i < total; ++i) {
+      const PolyEllipsoid& a = shapes[static_cast<std::size_t>(i) % shapes.size()];
+      const PolyEllipsoid& b = shapes[(static_cast<std::size_t>(i) / shapes.size()) % shapes.size()];
+      const double length = std::min(a.min_semi_axis(), b.min_semi_axis());
+      const Pose pa(Eigen::Vector3d::Zero(), test::random_rotation(rng));
+      const Pose pb(0.6 * u(rng) * (a.max_semi_axis() + b.max_semi_axis()) * test::random_direction(rng),
+                    test::random_rotation(rng));
+      // 32 repeats per clock read pair keep the clock's system-call cost below ~3 %.
+      ContactResult r;
+      const double t0 = thread_cpu_seconds();
+      for (int k = 0; k < 32; ++k) {
+        r = contact_analytic(a, pa, b, pb);
+        benchmark::DoNotOptimize(r);
+      }
+      seconds += (thread_cpu_seconds() - t0) / 32.0;
+      iterations += r.iterations;
+      if (r.penetration >= test::exact_depth_limit(a, b) / 0.9) ++uncertified;
+      const auto o = test::brute_force_contact(a, pa, b, pb, 40000, 24);
+      const double err = std::abs(r.penetration - o.penetration) / length;
+      worst = std::max(worst, err);
+      if (err > 1e-10) ++mismatches;
+    }
+  }
+  state.counters["pairs"] = total;
+  state.counters["past_certificate"] = uncertified;
+  state.counters["mismatches_gt_1e-10"] = mismatches;
+  state.counters["err_max"] = worst;
+  state.counters["iterations"] = iterations / total;
+  state.counters["mean_cpu_us"] = 1e6 * seconds / total;
 }
 
 void register_all() {
@@ -214,6 +294,7 @@ void register_all() {
           ->Unit(benchmark::kMicrosecond);
     }
   }
+  benchmark::RegisterBenchmark("BM_DeepOracle", BM_DeepOracle)->Arg(400)->Iterations(1)->Unit(benchmark::kSecond);
   benchmark::RegisterBenchmark("BM_HardRegime", BM_HardRegime)->Arg(1000000)->Iterations(1)->Unit(benchmark::kSecond);
 }
 

@@ -64,12 +64,27 @@ L.append("Random pairs from sphere, prolate, oblate, carrot, half-dome, the aspe
          "inside A is an overlap. Depth is checked where the construction is exact (δ ≤ 0.9 (ρ_A + ρ_B), "
          "not at 1e6 m, where the input rounding of ulp(1e6) ≈ 1.2e-10 m dominates).")
 L.append("")
-L.append("| pairs | NaN outputs | wrong signs | failed | not converged | fallbacks | exact cases | depth error > 1e-10 L | max depth error / L | mean µs per query (wall) |")
+L.append("| pairs | NaN outputs | wrong signs | failed | not converged | fallbacks | exact cases | depth error > 1e-10 L | max depth error / L | mean CPU µs per query |")
 L.append("|---|---|---|---|---|---|---|---|---|---|")
 for h in hard:
     L.append(f"| {int(h['pairs'])} | {int(h['nans'])} | {int(h['wrong_sign'])} | {int(h['failed'])} | "
              f"{int(h['not_converged'])} | {int(h['fallbacks'])} | {int(h['exact_cases'])} | "
-             f"{int(h['depth_err_gt_1e-10'])} | {h['depth_err_max']:.1e} | {h['mean_us']:.2f} |")
+             f"{int(h['depth_err_gt_1e-10'])} | {h['depth_err_max']:.1e} | {h['mean_cpu_us']:.2f} |")
+deep = [b for b in runs if b["name"].startswith("BM_DeepOracle")]
+L.append("")
+L.append("## Deep overlaps past the certificate, against the brute-force oracle")
+L.append("")
+L.append("Prolate, oblate, carrot, half-dome, the aspect-10 needle and disc, the tapered needle and a "
+         "six-axis poly-ellipsoid; B's centre uniform in direction at up to 0.6 of the summed major "
+         "semi-axes from A's, random orientations (often coincident-ish centres and overlaps far past "
+         "ρ_A + ρ_B, where f has several local minima and the multi-start decides). Oracle: 40 000 "
+         "directions + compass refinement from 24 separated basins (tests/support/contact_oracle.hpp).")
+L.append("")
+L.append("| pairs | past the certificate | mismatches > 1e-10 L | max |P − P_oracle| / L | mean Newton iterations | mean CPU µs per query |")
+L.append("|---|---|---|---|---|---|")
+for d in deep:
+    L.append(f"| {int(d['pairs'])} | {int(d['past_certificate'])} | {int(d['mismatches_gt_1e-10'])} | "
+             f"{d['err_max']:.1e} | {d['iterations']:.1f} | {d['mean_cpu_us']:.2f} |")
 L.append("")
 L.append("The solver itself is described in [contact.md](contact.md).")
 open(doc, "w").write("\n".join(L) + "\n")
