@@ -122,17 +122,32 @@ TEST(DemEnergy, UnstableStepStopsWithEnergyGrowthError) {
   EXPECT_THROW(sys.step(100000), EnergyGrowthError);
 }
 
-TEST(DemEnergy, BudgetClosesForADampedFrictionalDrop) {
-  DemScene s = small_bed_scene(0.5, 60, 1);
+/// |dissipated - released| / released of a short damped frictional drop at safety factor f.
+double budget_error(double f, bool friction) {
+  DemScene s = small_bed_scene(friction ? 0.5 : 0.0, 60, 1);
+  s.effects.friction = friction;
   s.rest.max_time = 0.4;
+  s.accuracy.safety_factor = f;
   const DepositionResult r = run_deposition(s);
   const EnergyBudget& e = r.energy;
   EXPECT_GT(e.dissipated_damping, 0.0);
-  EXPECT_GT(e.dissipated_friction, 0.0);
-  // What was lost is what was dissipated, to 2 % of the potential energy released.
+  if (friction) EXPECT_GT(e.dissipated_friction, 0.0);
   const double released = e.initial_total - e.mechanical();
   EXPECT_GT(released, 0.0);
-  EXPECT_NEAR(e.dissipated(), released, 0.02 * released);
+  std::cout << "f = " << f << (friction ? " friction" : " frictionless") << ": dissipated " << e.dissipated()
+            << " J, released " << released << " J\n";
+  return std::abs(e.dissipated() - released) / released;
+}
+
+TEST(DemEnergy, BudgetClosesAndConvergesWithTheStep) {
+  // The dissipation is booked with the half-step velocities the forces are computed from, so
+  // the balance has an O(dt) error that must shrink with the step.
+  const double coarse = budget_error(0.2, false), fine = budget_error(0.05, false);
+  EXPECT_LT(fine, 0.6 * coarse + 1e-3);
+  EXPECT_LT(coarse, 0.1);
+  const double coarse_f = budget_error(0.2, true), fine_f = budget_error(0.05, true);
+  EXPECT_LT(fine_f, 0.6 * coarse_f + 1e-3);
+  EXPECT_LT(coarse_f, 0.1);
 }
 
 TEST(DemHardCases, GrazingWallContactsStayFiniteAndStable) {
