@@ -105,11 +105,12 @@ ContactResult ContactEngine::FclCache::query(const PolyEllipsoid& a, const Pose&
   rel = std::clamp(rel, fcl_min_relative_tolerance, 1e-2);
   const double tol = rel * f.scale;
 
-  if (options.method == ContactMethod::fcl_ellipsoid) {
+  {
     // FCL's EPA has no iteration cap and a linear nearest-face search, so its cost grows like
     // faces^2 with faces ~ P / s when the Minkowski difference is nearly a sphere centred near
     // the origin (measured, two spheres of radii 1 and 0.8 at centre distance s: 0.7 ms at s = 0.5,
-    // 57 ms at 0.1, 5.3 s at 0.01, and effectively a hang below). The spread of the distance
+    // 57 ms at 0.1, 5.3 s at 0.01, and effectively a hang below; 1024-vertex meshes of the same
+    // spheres at s = 7.5e-4: 0.65 s, bounded only by the vertex count). The spread of the distance
     // from the origin to the boundary of A - B is at least (max - min semi-axis of A and of B)
     // plus s; when it is below a fifth of the overlap, FCL is not called and the query reports
     // `failed` with the centre-line answer (exact for two spheres, an upper bound otherwise).

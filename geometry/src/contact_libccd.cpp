@@ -167,9 +167,18 @@ GjkDistanceResult gjk_distance(const PairFrame& f, double tolerance, int max_ite
         best_v = cand;
       }
     }
-    // Touching within round-off of the scale, or the origin inside the simplex: overlap.
-    if (enclosed || best <= 1e-30) {
+    // The origin inside the simplex, or on it within round-off of the simplex coordinates (a
+    // face through the origin makes the tetrahedron test undecidable and GJK would cycle):
+    // overlap or touching.
+    double scale2 = 0.0;
+    for (int i = 0; i < count; ++i) scale2 = std::max(scale2, s[i].w.squaredNorm());
+    if (enclosed || best <= 1e-24 * scale2) {
       out.overlap = true;
+      break;
+    }
+    // GJK decreases |v| strictly in exact arithmetic; no decrease means round-off has won.
+    if (best >= vn * vn && count > 1) {
+      out.converged = out.gap <= std::max(tolerance, 1e-12 * (1.0 + vn));
       break;
     }
     std::array<SimplexVertex, 4> reduced;
