@@ -407,6 +407,28 @@ TEST(ContactHardCases, WarmStartGivesTheSameAnswerInFewerIterations) {
   EXPECT_LT(2 * warm_iterations, cold_iterations) << "warm " << warm_iterations << " cold " << cold_iterations;
 }
 
+TEST(ContactHardCases, AWrongWarmStartStillGivesTheGlobalMinimum) {
+  // A stale or reversed previous normal must not trap the solver in a wrong local minimum: the
+  // certificate fails there and the multi-start takes over.
+  std::mt19937_64 rng(24);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (const auto& a : hard_shapes())
+    for (const auto& b : hard_shapes()) {
+      const double length = smaller_size(a, b);
+      const Pose pa(Eigen::Vector3d(u(rng), u(rng), u(rng)), test::random_rotation(rng));
+      const double delta = -0.3 * length + 0.3 * length * u(rng) + 0.5 * test::exact_depth_limit(a, b) * u(rng);
+      const auto e = test::make_exact_contact(a, pa, b, test::random_rotation(rng), test::random_direction(rng), delta);
+      for (const Eigen::Vector3d& guess : {Eigen::Vector3d(-e.normal), test::random_direction(rng)}) {
+        ContactOptions opt;
+        opt.initial_normal = &guess;
+        const ContactResult r = contact_analytic(a, pa, b, e.pose_b, opt);
+        const std::string config = format_contact_configuration(a, pa, b, e.pose_b);
+        ASSERT_EQ(r.status, ContactStatus::converged) << config;
+        EXPECT_NEAR(r.penetration, delta, 1e-10 * length) << config;
+      }
+    }
+}
+
 TEST(ContactHardCases, PolyEllipsoidWithEqualAxesEqualsEllipsoidBitForBit) {
   std::mt19937_64 rng(22);
   const auto ellipsoid = PolyEllipsoid::ellipsoid(0.8, 0.5, 0.3);
