@@ -61,7 +61,9 @@ struct ContactResult {
   PrincipalCurvatures curvature_b;  ///< at witness_b (only if requested; zero for a plane)
   ContactStatus status = ContactStatus::converged;
   int iterations = 0;
-  double residual = 0.0;  ///< method-specific, relative to the smaller particle size
+  /// Method-specific, relative to the smaller particle size. Analytic: |tangential part of
+  /// (witness_a - witness_b)| / (smaller minimum semi-axis); 0 for the closed forms.
+  double residual = 0.0;
 };
 
 /// Accuracy knobs of the narrow phase, all scale-free (relative to the smaller particle's
@@ -69,7 +71,10 @@ struct ContactResult {
 struct ContactOptions {
   ContactMethod method = ContactMethod::analytic;
   /// Analytic solver: stop when the angle between n and (witness_a - witness_b) and the relative
-  /// change of P fall below this.
+  /// change of P fall below this. Implemented as |tangential part of (witness_a - witness_b)| /
+  /// L <= tolerance, L the smaller minimum semi-axis: that is the angle times |P| / L, well defined
+  /// at grazing contact where the angle itself is 0/0, and it bounds the remaining change of P by
+  /// ~tolerance^2 L (Newton is quadratic there). See docs/contact.md.
   double relative_tolerance = 1e-12;
   int max_iterations = 50;
   /// libccd EPA/MPR tolerance, relative to the smaller minimum semi-axis.
