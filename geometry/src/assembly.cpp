@@ -256,4 +256,66 @@ nlohmann::json assembly_meta(const AssemblySpec& spec, const Packing& assembly) 
   return meta;
 }
 
+std::vector<double> major_semi_lengths(const Packing& packing) {
+  std::vector<double> r;
+  r.reserve(packing.size());
+  for (const auto& s : packing.shapes) r.push_back(s.max_semi_axis());
+  return r;
+}
+
+SvgPlot size_histogram_plot(const SizeDistribution& sizes, const std::vector<double>& radii, int bins,
+                            const std::string& title, const std::string& subtitle) {
+  if (bins < 1) throw std::invalid_argument("size_histogram_plot: bins must be >= 1, got " + std::to_string(bins));
+  if (radii.empty()) throw std::invalid_argument("size_histogram_plot: no radii");
+  const bool continuous = sizes.kind == Kind::truncated_lognormal || sizes.kind == Kind::uniform;
+  double lo = sizes.support_min(), hi = sizes.support_max();
+  for (double r : radii) {
+    lo = std::min(lo, r);
+    hi = std::max(hi, r);
+  }
+  if (!(hi > lo)) {  // a constant size: one bar of width 10 % around it
+    lo *= 0.95;
+    hi = lo / 0.95 * 1.05;
+  }
+  const double width = (hi - lo) / bins;
+  std::vector<double> edges(static_cast<std::size_t>(bins) + 1), density(static_cast<std::size_t>(bins), 0.0);
+  for (int b = 0; b <= bins; ++b) edges[static_cast<std::size_t>(b)] = lo + width * b;
+  edges.back() = hi;
+  for (double r : radii) {
+    const auto b = std::min<std::size_t>(static_cast<std::size_t>((r - lo) / width), static_cast<std::size_t>(bins - 1));
+    density[b] += 1.0;
+  }
+  const double n = static_cast<double>(radii.size());
+  for (double& d : density) d /= n * width;
+
+  SvgPlot plot(title);
+  plot.x_axis("major semi-length r (m)").y_axis("probability density (1/m)");
+  char buf[160];
+  std::string sub = subtitle;
+  if (continuous) {
+    const double ks = std::sqrt(n) * kolmogorov_smirnov_statistic(sizes, radii);
+    std::snprintf(buf, sizeof buf, "N = %zu; Kolmogorov-Smirnov sqrt(N) D = %.3f (alpha = 0.01 critical value %.4f)",
+                  radii.size(), ks, kolmogorov_critical_value_001);
+    sub += (sub.empty() ? "" : "; ") + std::string(buf);
+  } else {
+    std::snprintf(buf, sizeof buf, "N = %zu", radii.size());
+    sub += (sub.empty() ? "" : "; ") + std::string(buf);
+  }
+  plot.subtitle(sub);
+  plot.histogram("sample (" + std::to_string(bins) + " bins)", edges, density);
+  if (continuous) {
+    const int points = 400;
+    std::vector<double> x(points + 1), y(points + 1);
+    for (int i = 0; i <= points; ++i) {
+      x[static_cast<std::size_t>(i)] = sizes.support_min() + (sizes.support_max() - sizes.support_min()) * i / points;
+      y[static_cast<std::size_t>(i)] = sizes.pdf(x[static_cast<std::size_t>(i)]);
+    }
+    SeriesStyle st;
+    st.color = "#000000";
+    st.line_width = 2.0;
+    plot.line("analytic pdf: " + sizes.describe(), x, y, st);
+  }
+  return plot;
+}
+
 }  // namespace grainpack

@@ -326,4 +326,16 @@ double SizeDistribution::support_max() const {
   return 0.0;
 }
 
+double kolmogorov_smirnov_statistic(const SizeDistribution& d, std::vector<double> sample) {
+  if (sample.empty()) throw std::invalid_argument("kolmogorov_smirnov_statistic: empty sample");
+  std::sort(sample.begin(), sample.end());
+  const double n = static_cast<double>(sample.size());
+  double dmax = 0.0;
+  for (std::size_t i = 0; i < sample.size(); ++i) {
+    const double f = d.cdf(sample[i]);
+    dmax = std::max({dmax, f - static_cast<double>(i) / n, static_cast<double>(i + 1) / n - f});
+  }
+  return dmax;
+}
+
 }  // namespace grainpack

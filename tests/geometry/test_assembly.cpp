@@ -143,3 +143,51 @@ TEST(Assembly, ValidationNamesTheField) {
   EXPECT_THAT(error({{"sizes", {{"kind", "discrete"}, {"values", {1, "a"}}}}}),
               HasSubstr("scene.assembly.sizes.values[1]: expected a number"));
 }
+
+TEST(SvgPlot, TicksAreNiceAndCoverTheRange) {
+  using grainpack::AxisScale;
+  using grainpack::SvgPlot;
+  EXPECT_EQ(SvgPlot::ticks(0.0, 1.0, AxisScale::linear, 5), (std::vector<double>{0, 0.2, 0.4, 0.6000000000000001, 0.8, 1}));
+  const auto t = SvgPlot::ticks(0.2, 2.5, AxisScale::linear, 6);
+  ASSERT_FALSE(t.empty());
+  EXPECT_GE(t.front(), 0.2);
+  EXPECT_LE(t.back(), 2.5);
+  EXPECT_EQ(SvgPlot::ticks(1e-6, 1.0, AxisScale::log, 10),
+            (std::vector<double>{1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1}));
+  // Fewer than three decades: 2 and 5 in between; three or more: decades only.
+  EXPECT_EQ(SvgPlot::ticks(1.0, 10.0, AxisScale::log), (std::vector<double>{1, 2, 5, 10}));
+  EXPECT_EQ(SvgPlot::ticks(1.0, 100.0, AxisScale::log), (std::vector<double>{1, 10, 100}));
+  EXPECT_TRUE(SvgPlot::ticks(-1.0, 10.0, AxisScale::log).empty());
+}
+
+TEST(SvgPlot, SizeHistogramFigure) {
+  AssemblySpec spec;
+  spec.count = 5000;
+  const Packing a = grainpack::make_assembly(spec);
+  const std::vector<double> r = grainpack::major_semi_lengths(a);
+  const std::string svg = grainpack::size_histogram_plot(spec.sizes, r, 30).render();
+  EXPECT_THAT(svg, HasSubstr("<svg xmlns=\"http://www.w3.org/2000/svg\""));
+  EXPECT_THAT(svg, HasSubstr("analytic pdf: truncated log-normal r0=1 sigma=0.25 on [0.2, 2.5] m"));
+  EXPECT_THAT(svg, HasSubstr("Kolmogorov-Smirnov"));
+  // 30 bars + 1 legend swatch.
+  std::size_t rects = 0;
+  for (std::size_t pos = 0; (pos = svg.find("<rect x=", pos)) != std::string::npos; ++pos) ++rects;
+  EXPECT_GE(rects, 31u);
+  // The histogram's density integrates to 1 (sum of bar areas), independent of the drawing.
+  double lo = 0.2, hi = 2.5, width = (hi - lo) / 30, area = 0.0;
+  std::vector<int> counts(30, 0);
+  for (double x : r) counts[std::min<std::size_t>(static_cast<std::size_t>((x - lo) / width), 29)]++;
+  for (int c : counts) area += c / (5000.0 * width) * width;
+  EXPECT_NEAR(area, 1.0, 1e-12);
+  // Special characters are escaped.
+  grainpack::SvgPlot p("a < b & c");
+  p.line("x\"y", {1, 2}, {3, 4});
+  const std::string s = p.render();
+  EXPECT_THAT(s, HasSubstr("a &lt; b &amp; c"));
+  EXPECT_THAT(s, HasSubstr("x&quot;y"));
+  EXPECT_THROW(p.line("bad", {1, 2}, {3}), std::invalid_argument);
+  // Log axes skip non-positive points instead of producing NaN coordinates.
+  grainpack::SvgPlot q;
+  q.y_axis("err", grainpack::AxisScale::log).line("e", {1, 2, 3}, {1e-3, 0.0, 1e-5});
+  EXPECT_THAT(q.render(), testing::Not(HasSubstr("nan")));
+}

@@ -7,6 +7,7 @@
 #include "grainpack/geometry/packing.hpp"
 #include "grainpack/geometry/poly_ellipsoid.hpp"
 #include "grainpack/geometry/size_distribution.hpp"
+#include "grainpack/geometry/svg_plot.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -44,5 +45,15 @@ SizeDistribution size_distribution_from_json(const nlohmann::json& j, const std:
 /// meta.json content of an assembly: {"method": "assembly", "seed", "parameters": spec, "sizes":
 /// summary of the drawn sizes (min, max, mean, analytic mean, solid volume)}.
 nlohmann::json assembly_meta(const AssemblySpec& spec, const Packing& assembly);
+
+/// The major semi-lengths r_i = max semi-axis of each particle (m), in particle order.
+std::vector<double> major_semi_lengths(const Packing& packing);
+
+/// Spec Fig. 3: histogram of the sampled r (as a probability density, `bins` equal bins over the
+/// distribution's support) against the analytic pdf (continuous kinds), with N, seed and the
+/// Kolmogorov-Smirnov statistic in the subtitle. Write it with .write("sizes.svg").
+SvgPlot size_histogram_plot(const SizeDistribution& sizes, const std::vector<double>& radii, int bins = 40,
+                            const std::string& title = "Particle size distribution (spec Fig. 3)",
+                            const std::string& subtitle = {});
 
 }  // namespace grainpack

@@ -42,6 +42,13 @@ struct SizeDistribution {
   [[nodiscard]] double support_max() const;
 };
 
+/// One-sample Kolmogorov-Smirnov statistic D_n = sup_r |F_n(r) - cdf(r)| of `sample` against `d`
+/// (two-sided; takes the sample by value because it sorts it). For continuous distributions,
+/// sqrt(n) D_n > 1.6276 rejects at alpha = 0.01 (asymptotic Kolmogorov distribution).
+double kolmogorov_smirnov_statistic(const SizeDistribution& d, std::vector<double> sample);
+/// Asymptotic critical value of sqrt(n) D_n at alpha = 0.01.
+inline constexpr double kolmogorov_critical_value_001 = 1.6276;
+
 namespace detail {
 /// Uniform number in the open interval (0, 1) from the top 53 bits of one generator word:
 /// (k + 1/2) 2^-53. Platform-independent (unlike std::uniform_real_distribution).
