@@ -75,7 +75,9 @@ int line_count(const std::string& s) {
 class CliMesh : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!fs::exists(GRAINPACK_CLI)) GTEST_SKIP() << "CLI not built: " << GRAINPACK_CLI;
+    // A missing binary is a failure, not a skip: ctest runs after the full build, where the CLI
+    // must exist (build the `grainpack` target when running this suite alone).
+    if (!fs::exists(GRAINPACK_CLI)) GTEST_FAIL() << "CLI not built: " << GRAINPACK_CLI;
   }
 };
 
