@@ -169,7 +169,8 @@ TEST(TruncatedLognormal, KolmogorovSmirnovAcceptsTheSampler) {
 
 TEST(TruncatedLognormal, KolmogorovSmirnovHasPowerAgainstSigma030) {
   // A sample from sigma = 0.30 tested against the sigma = 0.25 cdf must be rejected: the cdfs
-  // differ by up to ~0.03 (near r = e^{+-0.28}), i.e. sqrt(n) D ~ 4.5 >> 1.63 at n = 20000.
+  // differ by up to Phi(1.09) - Phi(0.91) = 0.045 (near r = e^{+-0.27}), i.e. sqrt(n) D ~ 6.4 >> 1.63
+  // at n = 20000 (measured 6.31 for this seed; the accepted sigma = 0.25 sample gives 0.58).
   const SizeDistribution wrong = spec_lognormal(0.30);
   const std::vector<double> s = draw(wrong, 20000, 2024);
   const double stat = std::sqrt(20000.0) * ks_statistic(s, spec_lognormal(0.25));
