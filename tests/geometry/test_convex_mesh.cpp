@@ -247,6 +247,24 @@ TEST(ConvexMesh, HardCasesAspectRatioTenAndScales) {
   }
 }
 
+TEST(ConvexMesh, AspectRatioHundredAndEveryCoarseResolution) {
+  // Beyond the hard cases: a 100:1 needle, a 100:1 one-sided flattening, and every vertex
+  // count from the minimum 12 up to 100 (small N exercises the seam/Fibonacci split limits).
+  const std::vector<SemiAxes> ratios = {{1, 1, 0.01, 0.01, 0.01, 0.01}, {1, 0.01, 1, 1, 1, 1}};
+  for (const auto& ratio : ratios) {
+    const PolyEllipsoid shape(ratio);
+    for (int n = 12; n <= 100; ++n) {
+      MeshOptions opt;
+      opt.vertices = n;
+      const ConvexMesh mesh = make_convex_mesh(shape, opt);  // CGAL check on
+      ASSERT_EQ(static_cast<int>(mesh.vertices.size()), n);
+      ASSERT_EQ(static_cast<int>(mesh.triangles.size()), 2 * n - 4);
+      ASSERT_GT(mesh.volume(), 0.0);
+      ASSERT_LT(mesh.volume(), shape.volume());
+    }
+  }
+}
+
 TEST(ConvexMesh, RejectsTooFewVertices) {
   const PolyEllipsoid shape = PolyEllipsoid::sphere(1.0);
   MeshOptions opt;
