@@ -80,7 +80,7 @@ L.append("Prolate, oblate, carrot, half-dome, the aspect-10 needle and disc, the
          "ρ_A + ρ_B, where f has several local minima and the multi-start decides). Oracle: 40 000 "
          "directions + compass refinement from 24 separated basins (tests/support/contact_oracle.hpp).")
 L.append("")
-L.append("| pairs | past the certificate | mismatches > 1e-10 L | max |P − P_oracle| / L | mean Newton iterations | mean CPU µs per query |")
+L.append("| pairs | past the certificate | mismatches > 1e-10 L | max abs(P − P_oracle) / L | mean Newton iterations | mean CPU µs per query |")
 L.append("|---|---|---|---|---|---|")
 for d in deep:
     L.append(f"| {int(d['pairs'])} | {int(d['past_certificate'])} | {int(d['mismatches_gt_1e-10'])} | "
