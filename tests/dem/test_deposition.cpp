@@ -67,6 +67,30 @@ TEST(DemDeposition, FrictionalMonodisperseSpheresSettleLoose) {
             << r.steps << " steps, mean overlap " << r.mean_overlap_ratio << "\n";
 }
 
+TEST(DemDeposition, EveryPresetSettlesWithoutNaNOrGrowth) {
+  for (const char* shape : {"sphere", "prolate", "oblate", "carrot", "half-dome"}) {
+    DemScene s = test::bare_scene(true, true, true, true);
+    s.assembly.shape_name = shape;
+    s.assembly.shape_ratios = shape_preset(shape).ratios;
+    s.assembly.count = 24;  // a few layers: enough for multi-contact stacks, fast enough for ctest
+    s.assembly.sizes.kind = SizeDistribution::Kind::constant;
+    s.assembly.sizes.constant = 0.01;  // 2 cm grains: E/(rho g d) = 1.9e4, overlaps ~0.1 %
+    s.assembly.seed = 5;
+    s.rest.max_time = 3.0;
+    const DepositionResult r = run_deposition(s);
+    EXPECT_TRUE(r.settled) << shape << ": not at rest after " << r.simulated_time << " s";
+    for (const auto& p : r.packing.poses) {
+      ASSERT_TRUE(p.position.allFinite()) << shape;
+      EXPECT_GT(p.position.z(), 0.0) << shape;  // nobody fell through the floor
+    }
+    EXPECT_LT(r.mean_overlap_ratio, 5e-3) << shape;
+    EXPECT_EQ(r.contact_counters.failures, 0u) << shape;
+    std::cout << shape << ": rest at " << r.rest_time << " s, " << r.steps << " steps, " << r.contacts.size()
+              << " contacts, mean overlap " << r.mean_overlap_ratio << ", narrow queries "
+              << r.contact_counters.queries << ", " << r.timings.total << " s\n";
+  }
+}
+
 TEST(DemDeposition, DeterministicForSeedAndThreadCount) {
   for (int threads : {1, 2}) {
     DemScene s = small_bed_scene(0.5, 120, threads);
@@ -131,7 +155,9 @@ double budget_error(double f, bool friction) {
   const DepositionResult r = run_deposition(s);
   const EnergyBudget& e = r.energy;
   EXPECT_GT(e.dissipated_damping, 0.0);
-  if (friction) EXPECT_GT(e.dissipated_friction, 0.0);
+  if (friction) {
+    EXPECT_GT(e.dissipated_friction, 0.0);
+  }
   const double released = e.initial_total - e.mechanical();
   EXPECT_GT(released, 0.0);
   std::cout << "f = " << f << (friction ? " friction" : " frictionless") << ": dissipated " << e.dissipated()
