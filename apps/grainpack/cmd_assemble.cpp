@@ -8,7 +8,9 @@
 #include "grainpack/geometry/assembly.hpp"
 #include "grainpack/geometry/packing_io.hpp"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -51,6 +53,22 @@ std::vector<double> parse_list(const std::string& text, const std::string& optio
   }
   if (out.empty()) throw UsageError(option + ": expected a comma-separated list of numbers");
   return out;
+}
+
+// Digits only, value >= min: checked on the text, so that "-3" is an error instead of wrapping
+// around in an unsigned target.
+CLI::Validator unsigned_integer(unsigned long long min) {
+  return CLI::Validator(
+      [min](std::string& text) -> std::string {
+        const bool digits = !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
+        if (!digits) return "expected a non-negative integer, got '" + text + "'";
+        errno = 0;
+        const unsigned long long v = std::strtoull(text.c_str(), nullptr, 10);
+        if (errno == ERANGE) return "'" + text + "' is too large";
+        if (v < min) return "expected an integer >= " + std::to_string(min) + ", got " + text;
+        return {};
+      },
+      min > 0 ? "INT>=" + std::to_string(min) : "UINT");
 }
 
 bool given(const AssembleArgs& a, const char* option) { return a.cmd->count(option) > 0; }
@@ -102,6 +120,8 @@ void run_assemble(const AssembleArgs& a) {
   spec.shape_name = shape.name;
   spec.shape_ratios = shape.shape.semi_axes();
   if (a.count == 0) throw UsageError("--count: expected a positive number of particles, got 0");
+  // ~300 bytes per particle in memory: 10^9 particles is already ~300 GB.
+  if (a.count > 1000000000ull) throw UsageError("--count: at most 10^9 particles, got " + std::to_string(a.count));
   spec.count = a.count;
   spec.seed = a.seed;
   spec.sizes = size_distribution_from(a);
@@ -161,9 +181,12 @@ void register_assemble_command(CLI::App& app) {
                   "preset (sphere, prolate, oblate, carrot, half-dome) or six ratios a1+,a1-,a2+,a2-,a3+,a3- "
                   "(scaled so the largest is 1; the major semi-length is the sampled r)")
       ->required();
-  cmd->add_option("--count", args->count, "number of particles N")->required();
+  // The validators run on the text before conversion: without them "-3" would wrap around to
+  // 2^64 - 3 in the unsigned targets.
+  cmd->add_option("--count", args->count, "number of particles N")->required()->check(unsigned_integer(1));
   cmd->add_option("--seed", args->seed, "seed of the size sampler (std::mt19937_64); same seed, same particles")
-      ->required();
+      ->required()
+      ->check(unsigned_integer(0));
   cmd->add_option("--distribution", args->distribution,
                   "size distribution of the major semi-length r: lognormal (Eq. 8, truncated), constant, uniform, "
                   "list")

@@ -72,7 +72,8 @@ struct Range {
 
 // Final axis range: explicit if given; else the data range, widened to a non-empty interval
 // and snapped outward to tick positions.
-Range finish_range(Range r, std::optional<double> lo, std::optional<double> hi, AxisScale scale) {
+Range finish_range(Range r, std::optional<double> lo, std::optional<double> hi, AxisScale scale,
+                   double headroom = 0.0) {
   if (r.empty()) r = scale == AxisScale::log ? Range{1.0, 10.0} : Range{0.0, 1.0};
   if (lo) r.lo = *lo;
   if (hi) r.hi = *hi;
@@ -80,6 +81,7 @@ Range finish_range(Range r, std::optional<double> lo, std::optional<double> hi, 
     if (!(r.lo > 0.0)) r.lo = r.hi > 0.0 ? r.hi / 10.0 : 1.0;
     if (!(r.hi > r.lo)) r.hi = r.lo * 10.0;
     if (!lo) r.lo = std::pow(10.0, std::floor(std::log10(r.lo) + 1e-12));
+    if (!hi && headroom > 0.0) r.hi = r.lo * std::pow(r.hi / r.lo, 1.0 / (1.0 - headroom));
     if (!hi) r.hi = std::pow(10.0, std::ceil(std::log10(r.hi) - 1e-12));
     if (!(r.hi > r.lo)) r.hi = r.lo * 10.0;
     return r;
@@ -89,6 +91,8 @@ Range finish_range(Range r, std::optional<double> lo, std::optional<double> hi, 
     r.lo -= pad;
     r.hi += pad;
   }
+  // Headroom above the data (a fraction of the final range), e.g. for a legend at the top.
+  if (!hi && headroom > 0.0) r.hi = r.lo + (r.hi - r.lo) / (1.0 - headroom);
   const double step = nice_step((r.hi - r.lo) / 6.0);
   if (!lo) r.lo = std::floor(r.lo / step + 1e-9) * step;
   if (!hi) r.hi = std::ceil(r.hi / step - 1e-9) * step;
@@ -227,15 +231,23 @@ std::string SvgPlot::render() const {
     }
   }
   if (has_bars && y_.scale == AxisScale::linear) yr.add(0.0, AxisScale::linear);  // bars stand on 0
-  const Range X = finish_range(xr, x_.lo, x_.hi, x_.scale);
-  const Range Y = finish_range(yr, y_.lo, y_.hi, y_.scale);
-
   // --- layout (px) ---
   const double top = 18.0 + (title_.empty() ? 0.0 : 24.0) + (subtitle_.empty() ? 0.0 : 18.0);
   const double left = y_.label.empty() ? 62.0 : 82.0;
   const double right = 24.0;
   const double bottom = x_.label.empty() ? 40.0 : 60.0;
   const double pw = width_ - left - right, ph = height_ - top - bottom;
+  std::size_t legend_rows = 0;
+  for (const auto& s : series_)
+    if (!s.name.empty()) ++legend_rows;
+  const double legend_row = 19.0;
+  const double legend_h = 10.0 + legend_row * static_cast<double>(legend_rows);
+  // A top legend gets its own band above the data, so it never hides a curve's maximum.
+  const bool legend_on_top = legend_rows > 0 && legend_.rfind("top", 0) == 0;
+  const double headroom = legend_on_top ? std::min(0.5, (legend_h + 14.0) / ph) : 0.0;
+
+  const Range X = finish_range(xr, x_.lo, x_.hi, x_.scale);
+  const Range Y = finish_range(yr, y_.lo, y_.hi, y_.scale, headroom);
   auto tx = [&](double v) { return x_.scale == AxisScale::log ? std::log10(v) : v; };
   auto ty = [&](double v) { return y_.scale == AxisScale::log ? std::log10(v) : v; };
   const double tx0 = tx(X.lo), tx1 = tx(X.hi), ty0 = ty(Y.lo), ty1 = ty(Y.hi);
@@ -360,9 +372,9 @@ std::string SvgPlot::render() const {
   if (legend_ != "none" && !named.empty()) {
     std::size_t longest = 0;
     for (const auto* s : named) longest = std::max(longest, s->name.size());
-    const double row = 19.0;
+    const double row = legend_row;
     const double lw = std::min(pw - 16.0, 44.0 + 7.0 * static_cast<double>(longest));
-    const double lh = 10.0 + row * static_cast<double>(named.size());
+    const double lh = legend_h;
     const double lx = legend_.find("left") != std::string::npos ? left + 10.0 : left + pw - lw - 10.0;
     const double ly = legend_.find("bottom") != std::string::npos ? top + ph - lh - 10.0 : top + 10.0;
     o += "<g>\n<rect x=\"" + px(lx) + "\" y=\"" + px(ly) + "\" width=\"" + px(lw) + "\" height=\"" + px(lh) +
