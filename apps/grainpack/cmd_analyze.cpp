@@ -99,7 +99,7 @@ void run_analyze(const AnalyzeArgs& a) {
     opt.compute_voronoi = false;
   }
 
-  std::vector<ContactForce> forces;
+  std::vector<ContactForceRecord> forces;
   if (!a.contacts.empty()) forces = read_contact_forces_csv(a.contacts);
 
   const PackingMetrics m = compute_metrics(packing, opt, a.contacts.empty() ? nullptr : &forces);
@@ -178,14 +178,14 @@ void register_analyze_command(CLI::App& app) {
   sub->add_option("--periodic", args->periodic, "treat as a periodic box [0,Lx)x[0,Ly)x[0,Lz): Lx,Ly,Lz (m)");
   sub->add_option("--region", args->region, "measurement box x0,y0,z0,x1,y1,z1 (m); default: central region");
   sub->add_option("--contacts", args->contacts, "DEM contacts.csv (i,j,px,py,pz,nx,ny,nz,fn,ftx,fty,ftz) for force chains");
-  sub->add_option("--gap-tolerance", args->gap_tolerance, "contact tolerance gap/(R_i+R_j) of the headline Z", true);
-  sub->add_option("--wall-band", args->wall_band, "band excluded next to walls and bed top, m (<0: 2 mean diameters)", true);
-  sub->add_option("--points-per-particle", args->points_per_particle, "set-Voronoi surface points per particle", true);
+  sub->add_option("--gap-tolerance", args->gap_tolerance, "contact tolerance gap/(R_i+R_j) of the headline Z")->capture_default_str();
+  sub->add_option("--wall-band", args->wall_band, "band excluded next to walls and bed top, m (<0: 2 mean diameters)")->capture_default_str();
+  sub->add_option("--points-per-particle", args->points_per_particle, "set-Voronoi surface points per particle")->capture_default_str();
   sub->add_flag("--no-voronoi", args->no_voronoi, "skip the Voronoi local packing fraction");
   sub->add_flag("--vdb", args->vdb, "write DIR/fields.vdb (occupancy, local phi) and the voxel packing fraction");
-  sub->add_option("--voxel-size", args->voxel_size, "voxel edge for --vdb, m (0: smallest semi-axis / 8)", true);
-  sub->add_option("--profile-bins", args->profile_bins, "slabs of the phi(z) profile", true);
-  sub->add_option("--rdf-bins", args->rdf_bins, "bins of g(r)", true);
+  sub->add_option("--voxel-size", args->voxel_size, "voxel edge for --vdb, m (0: smallest semi-axis / 8)")->capture_default_str();
+  sub->add_option("--profile-bins", args->profile_bins, "slabs of the phi(z) profile")->capture_default_str();
+  sub->add_option("--rdf-bins", args->rdf_bins, "bins of g(r)")->capture_default_str();
   sub->callback([args] { run_analyze(*args); });
 }
 

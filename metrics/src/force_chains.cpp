@@ -33,7 +33,7 @@ std::vector<std::string> split_csv(const std::string& line) {
 
 }  // namespace
 
-std::vector<ContactForce> read_contact_forces_csv(const std::filesystem::path& file) {
+std::vector<ContactForceRecord> read_contact_forces_csv(const std::filesystem::path& file) {
   std::ifstream in(file);
   if (!in) throw ContactForceFileError(file.string() + ": cannot open contact file");
   const std::vector<std::string> required{"i", "j", "px", "py", "pz", "nx", "ny", "nz", "fn", "ftx", "fty", "ftz"};
@@ -41,7 +41,7 @@ std::vector<ContactForce> read_contact_forces_csv(const std::filesystem::path& f
   std::string line;
   std::size_t line_no = 0;
   bool have_header = false;
-  std::vector<ContactForce> out;
+  std::vector<ContactForceRecord> out;
   while (std::getline(in, line)) {
     ++line_no;
     if (line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r") == std::string::npos) continue;
@@ -67,7 +67,7 @@ std::vector<ContactForce> read_contact_forces_csv(const std::filesystem::path& f
       if (res.ec != std::errc() || res.ptr != e || !std::isfinite(v[k]))
         throw ContactForceFileError(where + "column '" + required[k] + "': '" + f + "' is not a finite number");
     }
-    ContactForce c;
+    ContactForceRecord c;
     if (v[0] != std::floor(v[0]) || v[1] != std::floor(v[1]))
       throw ContactForceFileError(where + "particle ids i, j must be integers");
     c.i = static_cast<std::int64_t>(v[0]);
@@ -87,7 +87,7 @@ std::vector<ContactForce> read_contact_forces_csv(const std::filesystem::path& f
   return out;
 }
 
-ForceChains find_force_chains(const Packing& packing, const std::vector<ContactForce>& contacts,
+ForceChains find_force_chains(const Packing& packing, const std::vector<ContactForceRecord>& contacts,
                               const ForceChainOptions& options) {
   if (!(options.alignment_angle > 0.0)) throw std::invalid_argument("force chains: alignment_angle must be > 0");
   const std::size_t n = packing.size();

@@ -52,7 +52,7 @@ nlohmann::json region_to_json(const Region& r) {
 }
 
 PackingMetrics compute_metrics(const Packing& packing, const MetricsOptions& options,
-                               const std::vector<ContactForce>* forces) {
+                               const std::vector<ContactForceRecord>* forces) {
   const std::size_t n = packing.size();
   if (n == 0) throw std::invalid_argument("compute_metrics: empty packing");
   PackingMetrics m;

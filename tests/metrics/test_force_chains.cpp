@@ -15,7 +15,7 @@ namespace {
 /// plus `side` lightly loaded spheres beside it, touching the column sideways with force f.
 struct Column {
   Packing packing;
-  std::vector<ContactForce> contacts;
+  std::vector<ContactForceRecord> contacts;
 };
 
 Column make_column(int n, double F, int side, double f) {
@@ -27,7 +27,7 @@ Column make_column(int n, double F, int side, double f) {
   for (int k = 0; k < n; ++k)
     c.packing.add(k, "sphere", PolyEllipsoid::sphere(r), Pose({0, 0, r + 2 * r * k}, Eigen::Quaterniond::Identity()));
   auto add = [&](std::int64_t i, std::int64_t j, Eigen::Vector3d p, Eigen::Vector3d nrm, double fn) {
-    ContactForce cf;
+    ContactForceRecord cf;
     cf.i = i;
     cf.j = j;
     cf.point = p;

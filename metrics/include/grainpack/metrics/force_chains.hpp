@@ -30,7 +30,8 @@
 
 namespace grainpack {
 
-struct ContactForce {
+/// One row of contacts.csv (named ...Record: grainpack::ContactForce is the DEM contact law's result).
+struct ContactForceRecord {
   std::int64_t i = 0;  ///< particle id (Packing::ids)
   std::int64_t j = 0;  ///< particle id, or < 0 for a wall
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
@@ -45,7 +46,7 @@ struct ContactForceFileError : std::runtime_error {
 
 /// Reads contacts.csv ('#' comment lines allowed). Throws ContactForceFileError
 /// "file:line: what" for a missing column, a bad number or a non-unit normal.
-std::vector<ContactForce> read_contact_forces_csv(const std::filesystem::path& file);
+std::vector<ContactForceRecord> read_contact_forces_csv(const std::filesystem::path& file);
 
 struct ForceChainOptions {
   double alignment_angle = 0.7853981633974483;  ///< alpha, rad (45 degrees, ALGORITHMS §6.4)
@@ -71,7 +72,7 @@ struct ForceChains {
 };
 
 /// Throws std::invalid_argument for a non-positive angle.
-ForceChains find_force_chains(const Packing& packing, const std::vector<ContactForce>& contacts,
+ForceChains find_force_chains(const Packing& packing, const std::vector<ContactForceRecord>& contacts,
                               const ForceChainOptions& options = {});
 
 /// Writes the chains as VTK XML PolyData (.vtp): points at the chain particles' centroids, one

@@ -84,7 +84,7 @@ struct PackingMetrics {
 
 /// Computes every metric. `forces` (optional) are the DEM contact forces for the force chains.
 PackingMetrics compute_metrics(const Packing& packing, const MetricsOptions& options = {},
-                               const std::vector<ContactForce>* forces = nullptr);
+                               const std::vector<ContactForceRecord>* forces = nullptr);
 
 /// The JSON form (keys documented in docs/metrics.md): packing_fraction, coordination_number
 /// {mean, histogram, ...}, rdf {r, g}, fabric {contact_normal, orientation, anisotropy, ...},
