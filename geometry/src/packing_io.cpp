@@ -317,6 +317,9 @@ Packing read_packing_csv(const fs::path& file) {
   std::unordered_map<std::int64_t, std::size_t> id_line;  // id -> line of first use
   id_line.reserve(expected_rows);
 
+  std::size_t declared_rows = static_cast<std::size_t>(-1);  // from '# particles: N', if present
+  std::size_t declared_line = 0;
+
   std::string_view line;
   while (reader.next(line)) {
     ++line_no;
@@ -339,6 +342,15 @@ Packing read_packing_csv(const fs::path& file) {
         const std::size_t stop = u.find_first_of(" \t(;,");
         const std::string_view unit = u.substr(0, stop);
         if (unit != "m") fail(file, line_no, 1, "length units 'm' (SI metres)", unit);
+      } else if (c.substr(0, 10) == "particles:") {
+        // The writer's row count: lets the reader detect a truncated file (interrupted copy).
+        const std::string_view v = trim(c.substr(10));
+        std::size_t n = 0;
+        const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), n);
+        if (ec != std::errc() || end != v.data() + v.size())
+          fail(file, line_no, 1, "a particle count '# particles: N'", content);
+        declared_rows = n;
+        declared_line = line_no;
       }
       continue;
     }
@@ -426,6 +438,11 @@ Packing read_packing_csv(const fs::path& file) {
     fail(file, line_no == 0 ? 1 : line_no + 1, 1, "a header line 'id,shape,a1_pos,a1_neg,...,qz'",
          line_no == 0 ? "end of file (the file is empty)" : "end of file");
   }
+  if (declared_rows != static_cast<std::size_t>(-1) && declared_rows != packing.size())
+    fail(file, line_no + 1, 1,
+         std::to_string(declared_rows) + " data rows (as declared on line " + std::to_string(declared_line) +
+             "; the file may be truncated)",
+         "end of file after " + std::to_string(packing.size()) + " rows");
   return packing;
 }
 

@@ -228,6 +228,12 @@ TEST(PackingCsv, MalformedInputNamesFileLineColumn) {
               HasSubstr(f + ":1:1: expected format version '# grainpack-packing 1', got '# grainpack-packing 2'"));
   EXPECT_THAT(read_error(dir.path(), "# units: mm\n" + header),
               HasSubstr(f + ":1:1: expected length units 'm' (SI metres), got 'mm'"));
+  // A truncated file: the writer's '# particles: N' line no longer matches the rows.
+  EXPECT_EQ(read_error(dir.path(), "# particles: 3\n" + header + good_row + "1,sphere,1,1,1,1,1,1,0,0,0,1,0,0,0\n"),
+            f + ":5:1: expected 3 data rows (as declared on line 1; the file may be truncated), got 'end of file "
+                "after 2 rows'");
+  EXPECT_THAT(read_error(dir.path(), "# particles: many\n" + header),
+              HasSubstr(f + ":1:1: expected a particle count '# particles: N'"));
   EXPECT_THAT(read_error(dir.path(), pre + good_row + "# late comment\n"),
               HasSubstr(f + ":4:1: expected a data row (comments belong before the header)"));
 }
