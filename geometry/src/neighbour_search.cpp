@@ -4,10 +4,10 @@
 // Why a hierarchy: with one grid the cell edge must be at least twice the *largest* inflated radius,
 // so at a radius ratio of 12.5 a small particle would look through cells holding ~12.5^3 times more
 // small neighbours than it can touch. Here level b holds the particles whose inflated radius lies in
-// [r_min 2^b, r_min 2^(b+1)), and its cell edge is at least 2 R_b (R_b the largest inflated radius
+// [r_min 2^b, r_min 2^(b+1)), and its cell edge is at least R_b (R_b the largest inflated radius
 // in the level). A pair (p, q) with level(p) <= level(q) is found from p by scanning the cells of
-// q's level within r_p + R_b of p: since r_p <= R_b that range is at most one cell edge, i.e. at most
-// 3 x 3 x 3 cells per level. Pairs inside one level are found from both ends and kept once (p < q).
+// q's level within r_p + R_b of p: since r_p <= R_b that range is at most 2 R_b, a few cells per
+// axis whatever the size ratio. Pairs inside one level are found from both ends and kept once (p < q).
 //
 // Periodic axes: the grid spans the box, cells are indexed modulo the cell count, and every
 // candidate's offset is the minimum image, shift_k = -L_k nearbyint(d_k / L_k), computed from the
@@ -35,6 +35,11 @@
 namespace grainpack {
 namespace {
 
+// Cell edge in units of the level's largest inflated radius R_b. A pair is found from the smaller
+// particle scanning r_p + R_b <= 2 R_b around it, i.e. up to 5 cells per axis at edge R_b (3 at
+// 2 R_b); the finer cells scan less empty volume and measured faster (bench/broad_phase.cpp).
+constexpr double cell_factor = 1.0;
+
 struct Level {
   double max_radius = 0.0;  ///< largest inflated radius in the level
   std::array<int, 3> n{0, 0, 0};
@@ -56,6 +61,7 @@ class CellHierarchySearch final : public NeighbourSearch {
              double margin) override;
   void candidate_pairs(std::vector<CandidatePair>& out) const override;
   void query(const Eigen::Vector3d& centre, double radius, std::vector<CandidatePair>& out) const override;
+  void set_threads(int threads) override { threads_ = threads; }
 
  private:
   // Cell index range [lo, hi] on one axis of a level for the interval [x - r, x + r]; returns
@@ -64,9 +70,19 @@ class CellHierarchySearch final : public NeighbourSearch {
   template <class Visit>
   void scan_level(const Level& lv, const Eigen::Vector3d& c, double range, Visit&& visit) const;
   [[nodiscard]] Eigen::Vector3d min_image_shift(const Eigen::Vector3d& d) const {
+    // Equal to -L nearbyint(d / L) on every input (ties |d| = L/2 stay unshifted, as nearbyint's
+    // round-half-even does for +-0.5); the branches avoid a libm call for the common |d| < L.
     Eigen::Vector3d s = Eigen::Vector3d::Zero();
-    for (int k = 0; k < 3; ++k)
-      if (periodic_[k]) s[k] = -length_[k] * std::nearbyint(d[k] / length_[k]);
+    for (int k = 0; k < 3; ++k) {
+      if (!periodic_[k]) continue;
+      const double L = length_[k];
+      const double a = std::abs(d[k]);
+      if (a < L) {
+        if (a > 0.5 * L) s[k] = d[k] > 0 ? -L : L;
+      } else {
+        s[k] = -L * std::nearbyint(d[k] / L);
+      }
+    }
     return s;
   }
 
@@ -77,6 +93,7 @@ class CellHierarchySearch final : public NeighbourSearch {
   std::array<bool, 3> periodic_{false, false, false};
   std::array<double, 3> length_{0, 0, 0};
   double margin_ = 0.0;
+  int threads_ = 0;
   // Per-thread pair buffers and the counting-sort scratch, reused across calls.
   mutable std::vector<std::vector<CandidatePair>> thread_pairs_;
   mutable std::vector<std::uint32_t> bucket_start_;
@@ -153,9 +170,9 @@ void CellHierarchySearch::build(std::span<const Eigen::Vector3d> centres, std::s
       lv.n = {0, 0, 0};
       continue;
     }
-    // Cell edge >= 2 R_b; cap the number of cells at a few per member (sparse levels of big
+    // Cell edge >= R_b; cap the number of cells at a few per member (sparse levels of big
     // particles, or clustered data in an open domain) by enlarging the cells, which stays correct.
-    double edge = std::max(2.0 * lv.max_radius, 1e-300);
+    double edge = std::max(cell_factor * lv.max_radius, 1e-300);
     const std::size_t cap = std::max<std::size_t>(64, 4 * members);
     for (int attempt = 0; attempt < 200; ++attempt) {
       std::size_t total = 1;
@@ -252,22 +269,40 @@ void CellHierarchySearch::scan_level(const Level& lv, const Eigen::Vector3d& c, 
     if (periodic_[k]) x -= length_[k] * std::floor((x - lv.origin[k]) / length_[k]);
     axis_range(lv, k, x, range, lo[k], hi[k], all[k]);
   }
-  auto wrap = [&](int k, int i) {
-    if (!periodic_[k] || all[k]) return i;
-    i %= lv.n[k];
-    return i < 0 ? i + lv.n[k] : i;
-  };
-  for (int iz = lo[2]; iz <= hi[2]; ++iz) {
-    const std::size_t cz = static_cast<std::size_t>(wrap(2, iz));
-    for (int iy = lo[1]; iy <= hi[1]; ++iy) {
-      const std::size_t cy = static_cast<std::size_t>(wrap(1, iy));
-      for (int ix = lo[0]; ix <= hi[0]; ++ix) {
-        const std::size_t cx = static_cast<std::size_t>(wrap(0, ix));
-        const std::size_t cell = (cz * static_cast<std::size_t>(lv.n[1]) + cy) * static_cast<std::size_t>(lv.n[0]) + cx;
-        for (std::uint32_t s = lv.cell_start[cell]; s < lv.cell_start[cell + 1]; ++s) visit(s);
-      }
+  // Each axis' cell range as at most two runs of consecutive indices (two when a periodic range
+  // wraps); cells consecutive in x are consecutive in memory, so an x-run is one contiguous span of items.
+  std::array<std::array<std::array<int, 2>, 2>, 3> run{};
+  std::array<int, 3> runs{};
+  for (int k = 0; k < 3; ++k) {
+    const int nk = lv.n[k];
+    if (!periodic_[k] || all[k]) {
+      run[k][0] = {lo[k], hi[k]};
+      runs[k] = 1;
+      continue;
+    }
+    const int shift = lo[k] >= 0 ? -(lo[k] / nk) * nk : ((-lo[k] + nk - 1) / nk) * nk;
+    const int a = lo[k] + shift, b = hi[k] + shift;  // a in [0, n)
+    if (b < nk) {
+      run[k][0] = {a, b};
+      runs[k] = 1;
+    } else {
+      run[k][0] = {a, nk - 1};
+      run[k][1] = {0, b - nk};
+      runs[k] = 2;
     }
   }
+  const std::size_t nx = static_cast<std::size_t>(lv.n[0]), ny = static_cast<std::size_t>(lv.n[1]);
+  for (int rz = 0; rz < runs[2]; ++rz)
+    for (int iz = run[2][rz][0]; iz <= run[2][rz][1]; ++iz)
+      for (int ry = 0; ry < runs[1]; ++ry)
+        for (int iy = run[1][ry][0]; iy <= run[1][ry][1]; ++iy) {
+          const std::size_t row = (static_cast<std::size_t>(iz) * ny + static_cast<std::size_t>(iy)) * nx;
+          for (int rx = 0; rx < runs[0]; ++rx) {
+            const std::uint32_t first = lv.cell_start[row + static_cast<std::size_t>(run[0][rx][0])];
+            const std::uint32_t last = lv.cell_start[row + static_cast<std::size_t>(run[0][rx][1]) + 1];
+            for (std::uint32_t s = first; s < last; ++s) visit(s);
+          }
+        }
 }
 
 void CellHierarchySearch::candidate_pairs(std::vector<CandidatePair>& out) const {
@@ -276,13 +311,13 @@ void CellHierarchySearch::candidate_pairs(std::vector<CandidatePair>& out) const
   if (n < 2) return;
   int threads = 1;
 #ifdef _OPENMP
-  threads = omp_get_max_threads();
+  threads = threads_ > 0 ? threads_ : omp_get_max_threads();
 #endif
   if (thread_pairs_.size() < static_cast<std::size_t>(threads)) thread_pairs_.resize(static_cast<std::size_t>(threads));
   for (auto& v : thread_pairs_) v.clear();
   const auto n_levels = static_cast<int>(levels_.size());
 
-#pragma omp parallel num_threads(threads)
+#pragma omp parallel num_threads(threads) if (threads > 1)
   {
     int tid = 0;
 #ifdef _OPENMP
@@ -300,12 +335,12 @@ void CellHierarchySearch::candidate_pairs(std::vector<CandidatePair>& out) const
         const bool same = (b == a);
         scan_level(lv, cp, rp + lv.max_radius, [&](std::uint32_t s) {
           const std::uint32_t q = lv.items[s];
-          if (same && q <= p) return;
           Eigen::Vector3d d = lv.centres[s] - cp;
           const Eigen::Vector3d shift = min_image_shift(d);
           d += shift;
           const double cut = rp + lv.radii[s];
-          if (d.squaredNorm() >= cut * cut) return;
+          if (d.squaredNorm() >= cut * cut) return;  // most candidates: a well-predicted branch
+          if (same && q <= p) return;                // the pair is reported from its lower index
           if (p < q)
             mine.push_back({static_cast<std::uint32_t>(p), q, shift});
           else
@@ -326,7 +361,7 @@ void CellHierarchySearch::candidate_pairs(std::vector<CandidatePair>& out) const
   for (const auto& v : thread_pairs_)
     for (const auto& pr : v) out[bucket_start_[pr.i]++] = pr;
   // bucket_start_[i] now holds the end of bucket i (= start of bucket i + 1).
-#pragma omp parallel for schedule(dynamic, 1024) num_threads(threads)
+#pragma omp parallel for schedule(dynamic, 1024) num_threads(threads) if (threads > 1)
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t begin = i == 0 ? 0 : bucket_start_[i - 1];
     const std::size_t end = bucket_start_[i];

@@ -85,7 +85,7 @@ struct Stats {
 Stats fixed_order_stats(const std::vector<double>& rel, std::size_t n, std::vector<Stats>& partial, int threads) {
   const std::size_t blocks = (n + block - 1) / block;
   partial.assign(blocks, Stats{});
-#pragma omp parallel for schedule(static) num_threads(threads)
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1 && blocks > 1)
   for (std::size_t b = 0; b < blocks; ++b) {
     Stats s;
     const std::size_t end = std::min(n, (b + 1) * block);
@@ -246,6 +246,7 @@ McResult run_mc(Packing& packing, const McOptions& o) {
 
   // --- broad phase state ----------------------------------------------------------------------------
   auto search = make_cell_hierarchy_search();
+  search->set_threads(threads);
   std::vector<CandidatePair> pairs, old_pairs;
   std::vector<PairSlot> slots, old_slots;
   std::vector<double> pair_rel;
@@ -317,7 +318,7 @@ McResult run_mc(Packing& packing, const McOptions& o) {
     const auto t_narrow = Clock::now();
     const Eigen::Vector3d len = dom.lengths();
     const std::size_t m = pairs.size();
-#pragma omp parallel num_threads(threads)
+#pragma omp parallel num_threads(threads) if (threads > 1)
     {
       int tid = 0;
 #ifdef _OPENMP
@@ -408,7 +409,7 @@ McResult run_mc(Packing& packing, const McOptions& o) {
     // --- 3. moves (Jacobi) ---------------------------------------------------------------------------
     const auto t_update = Clock::now();
     double max_disp2 = 0.0;
-#pragma omp parallel for schedule(dynamic, 256) num_threads(threads) reduction(max : max_disp2)
+#pragma omp parallel for schedule(dynamic, 256) num_threads(threads) reduction(max : max_disp2) if (threads > 1)
     for (std::size_t i = 0; i < n; ++i) {
       Eigen::Vector3d t_sum = Eigen::Vector3d::Zero();
       Eigen::Vector3d r_sum = Eigen::Vector3d::Zero();

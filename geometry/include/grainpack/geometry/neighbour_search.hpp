@@ -38,6 +38,9 @@ class NeighbourSearch {
   /// one particle or a test sphere), with their shifts: |centre - c_j - shift| < radius + r_j + margin.
   /// In the results i and j both hold the found index j; sorted by j.
   virtual void query(const Eigen::Vector3d& centre, double radius, std::vector<CandidatePair>& out) const = 0;
+  /// OpenMP threads used by build()/candidate_pairs(); 0 (the default) = the OpenMP default.
+  /// The output never depends on it.
+  virtual void set_threads(int threads) { (void)threads; }
 };
 
 /// The default implementation: a hierarchy of uniform cell grids, one level per factor-of-two

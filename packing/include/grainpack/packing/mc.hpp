@@ -79,13 +79,13 @@ struct McOptions {
   /// When the sum of relative overlaps has dropped by less than `growth_stall_fraction` over the
   /// last `growth_window` sweeps, the domain and all centroids are scaled affinely by
   /// (1 + growth_rate * mean relative overlap). Smaller rates grow more gently and pack denser.
-  double growth_rate = 0.5;
+  double growth_rate = 0.05;
   int growth_window = 10;
   double growth_stall_fraction = 0.05;
   // --- numerics ------------------------------------------------------------------------------------
   /// Verlet margin of the broad phase, relative to the mean bounding radius: candidate pairs are
   /// rebuilt only when a centroid has moved farther than the margin since the last build.
-  double verlet_margin = 0.1;
+  double verlet_margin = 0.3;
   /// Relative tolerance handed to the narrow phase (ContactOptions::relative_tolerance).
   double contact_tolerance = 1e-10;
   /// Warm-start the narrow phase from the previous sweep's normal of each pair.
