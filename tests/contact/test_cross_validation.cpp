@@ -91,11 +91,12 @@ TEST_P(CrossValidation, MethodsAgreeWithinTheirMeasuredAccuracy) {
   EXPECT_LE(mpr.depth.max, 0.2);
   EXPECT_LE(mpr.depth.median, 2e-5);
   EXPECT_EQ(mpr.sign_errors, 0u);
-  // FCL meshes, 1024 vertices rescaled to volume: the sag sets the error (measured median 1e-3 -
-  // 1.5e-2 L; the small prolate of the 12.5 pair and the aspect-10 needle are the coarsest).
+  // FCL meshes, 1024 vertices rescaled to volume: the sag sets the error (measured median 1.2e-3
+  // - 1.3e-2 L, max <= 5.1e-2 L; the small prolate of the 12.5 pair and the aspect-10 needle are
+  // the coarsest relative to their L).
   const auto& mesh = row(rep, ContactMethod::fcl_mesh, "analytic");
-  EXPECT_LE(mesh.depth.median, 4e-2);
-  EXPECT_LE(mesh.depth.max, 0.3);
+  EXPECT_LE(mesh.depth.median, 3e-2);
+  EXPECT_LE(mesh.depth.max, 0.1);
   EXPECT_EQ(mesh.failures, 0u);
   if (ellipsoids) {
     // FCL's Ellipsoid primitive at its clamped 1e-6 L tolerance: measured max 1.4e-4 L (aspect
