@@ -142,6 +142,7 @@ void BM_PeerScene(benchmark::State& state) {
 BENCHMARK(BM_PeerScene)
     ->ArgNames({"N", "threads", "friction"})
     ->Args({1000, 1, 1})
+    ->Args({1000, 1, 0})
     ->Args({5000, 1, 1})
     ->Args({20000, 1, 1})
     ->Args({20000, 2, 1})
@@ -158,11 +159,11 @@ void BM_ShapeCost(benchmark::State& state) {
   DemScene s;
   s.assembly.shape_name = shape;
   s.assembly.shape_ratios = shape_preset(shape).ratios;
-  s.assembly.count = std::size_t(std::stoul(env("DEM_SHAPE_COUNT", "1000")));
+  s.assembly.count = std::size_t(std::stoul(env("DEM_SHAPE_COUNT", "300")));
   s.assembly.seed = 3;
   s.material.young = 1e7;
   s.output.progress_interval = 0.0;
-  s.rest.max_time = 4.0;  // fixed simulated time: the fall and the first impacts
+  s.rest.max_time = 2.0;  // fixed simulated time: the fall and the first impacts
   s.rest.kinetic_ratio = 1e-30;  // never "at rest" before max_time
   for (auto _ : state) {
     const DepositionResult r = run_deposition(s);
@@ -216,13 +217,13 @@ void BM_SafetyFactor(benchmark::State& state) {
     impact_errors(f, e_err, en_err);
     DemScene s;
     s.assembly.shape_name = "sphere";
-    s.assembly.count = 400;
+    s.assembly.count = 250;
     s.assembly.sizes.kind = SizeDistribution::Kind::constant;
     s.assembly.sizes.constant = 0.005;
     s.assembly.seed = 7;
     s.material.young = 1e7;
     s.container.periodic_sides = true;
-    s.container.width = 0.06;
+    s.container.width = 0.05;
     s.placement.column_fraction = 0.3;
     s.rest.max_time = 3.0;
     s.accuracy.safety_factor = f;
@@ -247,7 +248,7 @@ void BM_SafetyFactor(benchmark::State& state) {
         v += std::max(0.0, below(hi) - below(lo));
         if (zc > lo && zc < hi) ++inside;
       }
-      phi = v / (0.06 * 0.06 * (hi - lo));
+      phi = v / (0.05 * 0.05 * (hi - lo));
       // Z: particle-particle contacts of particles with centre in [lo, hi], both ends counted.
       std::map<std::int64_t, double> zpos;
       for (std::size_t i = 0; i < r.packing.size(); ++i) zpos[r.packing.ids[i]] = r.packing.poses[i].position.z();
@@ -271,11 +272,9 @@ void BM_SafetyFactor(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_SafetyFactor)
-    ->Arg(5)
     ->Arg(10)
     ->Arg(20)
     ->Arg(30)
-    ->Arg(40)
     ->Arg(50)
     ->UseManualTime()
     ->Iterations(1)

@@ -287,7 +287,7 @@ class Stepper final : public DemStepper {
     if constexpr (S::rolling) k.w_rel = s.w[j] - s.w[i];
     Vec3 sh = Vec3::Zero();
     if constexpr (S::friction) sh = s.shear[p];
-    const ContactForce cf = evaluate_contact<S, kMeasure>(k, s.pp, sh, dt, tally);
+    const ContactLawForce cf = evaluate_contact<S, kMeasure>(k, s.pp, sh, dt, tally);
     if constexpr (S::friction && !kDry) s.shear[p] = sh;
     if constexpr (kDry) {
       if (records) {
@@ -343,7 +343,7 @@ class Stepper final : public DemStepper {
     if constexpr (S::rolling) k.w_rel = -s.w[i];
     Vec3 sh = Vec3::Zero();
     if constexpr (S::friction) sh = hist;
-    const ContactForce cf = evaluate_contact<S, kMeasure>(k, s.pw, sh, dt, tally);
+    const ContactLawForce cf = evaluate_contact<S, kMeasure>(k, s.pw, sh, dt, tally);
     if constexpr (S::friction && !kDry) hist = sh;
     if constexpr (kDry) {
       if (records)

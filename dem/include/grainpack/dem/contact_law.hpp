@@ -112,7 +112,7 @@ struct Species {
 };
 
 /// Result of one contact: force and torque on B (world frame), and the normal force magnitude.
-struct ContactForce {
+struct ContactLawForce {
   Eigen::Vector3d force;                               ///< on B, N
   Eigen::Vector3d rolling_torque = Eigen::Vector3d::Zero();  ///< on B (A gets minus), N m
   double normal_force = 0.0;  ///< F_n, N (negative only at the very end of a damped rebound)
@@ -122,9 +122,9 @@ struct ContactForce {
 /// Evaluates the composed law for one contact. `shear` is the contact's tangential history xi
 /// (m; read and updated; ignored without friction). `measure` adds the stored elastic energies.
 template <class S, bool measure>
-inline ContactForce evaluate_contact(const ContactKinematics& k, const ContactConstants& c, Eigen::Vector3d& shear,
+inline ContactLawForce evaluate_contact(const ContactKinematics& k, const ContactConstants& c, Eigen::Vector3d& shear,
                                      double dt, DissipationTally& tally) {
-  ContactForce out;
+  ContactLawForce out;
   const double a = std::sqrt(k.effective_radius * k.overlap);  // contact radius, m
   const double kn = (4.0 / 3.0) * c.effective_young * a;
   const double f_el = kn * k.overlap;
