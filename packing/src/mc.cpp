@@ -340,6 +340,19 @@ McResult run_mc(Packing& packing, const McOptions& o) {
         if ((cj - c[i]).squaredNorm() >= reach * reach) continue;  // bounding spheres apart
         const Pose pi(c[i] - q[i] * cbody[i], q[i]);
         const Pose pj(cj - q[j] * cbody[j], q[j]);
+        if (!(sphere[i] && sphere[j])) {
+          // Cheap exact rejection for elongated shapes, whose bounding spheres overlap far more
+          // often than the bodies: the centre line u is a separating axis if the extent of i along
+          // u ends before that of j begins (max_A u.x < min_B u.x  =>  no overlap).
+          Eigen::Vector3d u = cj - c[i];
+          const double len_u = u.norm();
+          if (len_u > 0.0) {
+            u /= len_u;
+            const double max_i = u.dot(pi.position) + shapes[i].support_value(pi.direction_to_body(u));
+            const double min_j = u.dot(pj.position) - shapes[j].support_value(pj.direction_to_body(-u));
+            if (min_j > max_i) continue;
+          }
+        }
         local.initial_normal = (o.warm_start && s.has_normal) ? &s.normal : nullptr;
         const ContactResult r = contact_analytic(shapes[i], pi, shapes[j], pj, local, &cnt);
         if (r.status != ContactStatus::failed) {

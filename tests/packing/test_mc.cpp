@@ -151,6 +151,7 @@ TEST(McRun, MonodisperseSpheresRandomClosePacking) {
   const Packing a = mc_test::assembly("sphere", 2000, 0.0, 7);
   McOptions o;
   o.seed = 3;
+  o.threads = 1;  // ctest runs suites side by side; results do not depend on it (determinism test)
   Packing out;
   const McResult r = pack_mc(a, o, out);
   ASSERT_TRUE(r.converged) << r.stop_reason;
@@ -174,6 +175,7 @@ TEST(McRun, LogNormalPacksDenserThanMonodisperse) {
   // The centre-of-mass split: with Eq. 3 as written the big particles are pushed hardest and the
   // log-normal set ends *looser* than the monodisperse one (measured in docs/mc.md).
   o.mass_split = McMassSplit::centre_of_mass;
+  o.threads = 1;
   Packing mono, poly;
   const McResult rm = pack_mc(mc_test::assembly("sphere", 1000, 0.0, 1), o, mono);
   const McResult rp = pack_mc(mc_test::assembly("sphere", 1000, 0.25, 1), o, poly);
@@ -233,6 +235,7 @@ TEST(McRun, EveryPresetConvergesWithTheSpecDefaults) {
     const Packing a = mc_test::assembly(preset.name, 80, 0.25, 4);
     McOptions o;  // Eq. 3 split, sum, rotation as written, tolerance 1e-4
     o.seed = 2;
+    o.threads = 1;
     o.max_sweeps = 50000;
     Packing out;
     const McResult r = pack_mc(a, o, out);
