@@ -79,7 +79,8 @@ L.append("The machine is shared; load average when the tables were written: %.1f
          "on 2 cores, so every timing below carries that contention (LIGGGHTS ran under the same load).\n" % os.getloadavg())
 L.append("## Peer scene (../shared/peers/dem.md): same assembly, material, dt = 3.5639e-3 s, 4209 steps\n")
 L.append("Particle-steps/s over the time loop (grainpack: `DemSystem::step`; LIGGGHTS: its `Loop time`). "
-         "phi_clip and CN from the peers' `analyze.py` on both final states.\n")
+         "phi_clip and CN from the peers' `analyze.py` on both final states. The LIGGGHTS columns are always its "
+         "frictional run (the peer deck); the frictionless grainpack row shows what switching friction off saves.\n")
 L.append("| N | threads | friction | grainpack p-steps/s | LIGGGHTS p-steps/s | ratio | phi_clip gp / LIG | CN gp / LIG | forces / neighbour / integrate s |")
 L.append("|---|---|---|---|---|---|---|---|---|")
 for b in peer["benchmarks"]:
@@ -101,7 +102,7 @@ for b in peer["benchmarks"]:
         n, t, "yes" if fr else "no", rate, "%.3g" % lrate if lrate else "-", "%.2f" % (rate / lrate) if lrate else "-",
         g(gp, "phi_clip"), g(lig, "phi_clip"), g(gp, "CN"), g(lig, "CN"), b["forces_s"], b["neighbour_s"], b["integrate_s"]))
 L.append("")
-L.append("## Cost per shape (1000 particles, 4 s of simulated deposition, E = 1e7 Pa)\n")
+L.append("## Cost per shape (%s particles of the spec sizes, the first 2 s of a deposition, E = 1e7 Pa)\n" % os.environ.get("DEM_SHAPE_COUNT", "300"))
 L.append("| shape | particle-steps/s | relative cost vs sphere | steps | dt s | contacts at end | narrow-phase queries |")
 L.append("|---|---|---|---|---|---|---|")
 sph = None
@@ -113,7 +114,7 @@ for b in other["benchmarks"]:
 L.append("")
 L.append("## What accuracy costs: time-step safety factor (dt = f T_R)\n")
 L.append("Two-body sphere impact (r = 1 m, 2 m/s, E = 1e7 Pa): restitution error for e = 0.5, energy error for e = 1. "
-         "Small periodic bed (400 spheres, d = 1 cm, mu = 0.5): phi in the central slab, Z, wall time of the deposition.\n")
+         "Small periodic bed (250 spheres, d = 1 cm, 5 d wide, mu = 0.5): phi in the central slab, Z, wall time of the deposition.\n")
 L.append("| f | restitution error | energy error (e = 1) | phi | Z | wall s | stable |")
 L.append("|---|---|---|---|---|---|---|")
 for b in other["benchmarks"]:

@@ -192,8 +192,13 @@ class Stepper final : public DemStepper {
           }
     }
     s.x_at_build = s.x;
+    // The broad phase parallelises with the default team size; hold it to the scene's thread
+    // count (an oversubscribed OpenMP team spin-waits: 20x slower builds on a loaded machine).
+    const int team = omp_get_max_threads();
+    omp_set_num_threads(s.threads);
     s.search->build(s.x, s.radius, dom, s.margin);
     s.search->candidate_pairs(s.candidates);
+    omp_set_num_threads(team);
     auto& c = s.candidates;
     auto key = [](const CandidatePair& p) { return (std::uint64_t(p.i) << 32) | p.j; };
     if (!std::is_sorted(c.begin(), c.end(), [&](const auto& a, const auto& b) { return key(a) < key(b); }))
