@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs the metrics benchmarks (bench/metrics_core.cpp, bench/metrics_accuracy.cpp) and regenerates
 # the measured tables of docs/metrics.md (between the GENERATED markers) from their JSON output.
-# Usage: scripts/bench-metrics.sh            (BUILD=<dir> to reuse a build directory)
+# Usage: scripts/bench-metrics.sh   (BUILD=<dir> reuses a build directory; ONLY=core|accuracy)
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD=${BUILD:-$ROOT/build-bench}
@@ -9,8 +9,13 @@ OUT=$BUILD/bench-metrics
 cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DGRAINPACK_BUILD_BENCH=ON >/dev/null
 cmake --build "$BUILD" --target bench_metrics_core bench_metrics_accuracy -j2
 mkdir -p "$OUT"
-"$BUILD/bench/bench_metrics_core" --benchmark_out="$OUT/core.json" --benchmark_out_format=json
-"$BUILD/bench/bench_metrics_accuracy" --benchmark_out="$OUT/accuracy.json" --benchmark_out_format=json
+# ONLY=core or ONLY=accuracy re-runs one program and reuses the other's previous JSON.
+if [ "${ONLY:-}" != accuracy ]; then
+  "$BUILD/bench/bench_metrics_core" --benchmark_out="$OUT/core.json" --benchmark_out_format=json
+fi
+if [ "${ONLY:-}" != core ]; then
+  "$BUILD/bench/bench_metrics_accuracy" --benchmark_out="$OUT/accuracy.json" --benchmark_out_format=json
+fi
 
 MACHINE="$(lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -1), $(nproc) cores, $(. /etc/os-release && echo "$PRETTY_NAME")"
 DATE=$(date -u +"%Y-%m-%d %H:%M UTC")
@@ -35,7 +40,7 @@ L.append("| benchmark | shapes / method | particles | wall time (s) | µs per pa
 L.append("|---|---|---|---|---|")
 names = {"BM_PackingFractionCentral": "packing fraction, central box (exact, cut particles integrated)",
          "BM_Profile": "φ(z) profile, 40 slabs", "BM_Contacts": "contact network (narrow phase, gap ≤ 1e-2)",
-         "BM_Rdf": "g(r) to 5 diameters", "BM_Laguerre": "Laguerre local φ (CGAL)",
+         "BM_Rdf": "g(r) to 3 mean diameters", "BM_Laguerre": "Laguerre local φ (CGAL)",
          "BM_AllMetrics": "compute_metrics (everything)"}
 for b in c:
     base = b["name"].split("/")[0]

@@ -120,7 +120,7 @@ PackingMetrics compute_metrics(const Packing& packing, const MetricsOptions& opt
     m.rdf_normalised = radial_distribution(packing, rn);
   } catch (const std::invalid_argument& e) {
     // Thin beds: retry with a range of 2 mean diameters before giving up.
-    m.notes.push_back(std::string("rdf: ") + e.what() + "; retried with r_max = 2 mean diameters");
+    m.notes.push_back(std::string(e.what()) + "; retried with r_max = 2 mean diameters");
     ro.r_max = 2.0 * mean_d;
     rn.r_max = 2.0;
     m.rdf = radial_distribution(packing, ro);

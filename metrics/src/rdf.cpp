@@ -37,7 +37,9 @@ Rdf radial_distribution(const Packing& packing, const RdfOptions& options) {
 
   Rdf out;
   out.normalised = options.normalise_by_radii;
-  double x_max = options.r_max > 0.0 ? options.r_max : (out.normalised ? 5.0 : 5.0 * mean_d);
+  // Default range: 3 mean diameters (first peaks at 1, sqrt3 and 2 d, third ~2.6-3 d); the pair
+  // count grows as r_max^3 (5 diameters cost 25 s for 1e5 spheres on the reference machine).
+  double x_max = options.r_max > 0.0 ? options.r_max : (out.normalised ? 3.0 : 3.0 * mean_d);
   // Distance cut-off in metres.
   double cut = out.normalised ? x_max * 2.0 * r_big : x_max;
   double half_l = std::numeric_limits<double>::infinity();

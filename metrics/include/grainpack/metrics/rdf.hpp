@@ -25,7 +25,7 @@ namespace grainpack {
 
 struct RdfOptions {
   /// Largest distance: metres for the plain g(r); in units of R_i + R_j when normalise_by_radii.
-  /// 0 picks 5 mean diameters (plain) or 5 (normalised), limited to half the shortest periodic
+  /// 0 picks 3 mean diameters (plain) or 3 (normalised), limited to half the shortest periodic
   /// length.
   double r_max = 0.0;
   int bins = 250;

@@ -4,7 +4,7 @@
 ///
 ///  * Spheres: Laguerre (power, radical) cells, the tessellation whose face between i and j is the
 ///    plane |x - x_i|^2 - R_i^2 = |x - x_j|^2 - R_j^2. Periodic cubes use CGAL's periodic regular
-///    triangulation for N >= 1000 when its precondition holds (weights below L^2/64; since adding a constant to
+///    triangulation (if enabled, N >= 1000) when its precondition holds (weights below L^2/64; since adding a constant to
 ///    every weight does not change the diagram, the weights are R^2 - R_min^2); otherwise, or for a
 ///    non-cubic box, the non-periodic regular triangulation of the particles plus the periodic
 ///    images within a band of the faces (the band is widened until the cells tile the box).
@@ -38,8 +38,10 @@ struct VoronoiOptions {
   /// Set-Voronoi surface points per particle (quasi-uniform: Fibonacci directions mapped onto the
   /// surface). 400 gives a local-phi error of order 1e-3 (docs/metrics.md).
   int points_per_particle = 400;
-  /// Allow CGAL's periodic regular triangulation (guarded); false forces the image path.
-  bool allow_periodic_triangulation = true;
+  /// Use CGAL's periodic regular triangulation (guarded) for periodic cubes with >= 1000 spheres.
+  /// Off by default: measured 7.7 s against 2.1 s for the image path at 97 556 spheres
+  /// (docs/metrics.md), and ~25 s on small degenerate lattices.
+  bool allow_periodic_triangulation = false;
 };
 
 struct LocalPackingFraction {
