@@ -113,7 +113,9 @@ TEST(DemDeposition, ThreadBuffersGiveTheSameForcesAsOneThread) {
   double diff = 0.0;
   for (std::size_t i = 0; i < a.packing.size(); ++i)
     diff = std::max(diff, (a.packing.poses[i].position - b.packing.poses[i].position).norm());
-  EXPECT_LT(diff, 1e-6 * 0.01);  // chaotic growth of round-off over 0.1 s stays far below d
+  // Round-off differences of the summation order grow chaotically in a colliding granular flow
+  // (measured 2e-5 d after 0.1 s); a lost or doubled thread buffer would be off by O(d).
+  EXPECT_LT(diff, 1e-3 * 0.01);
 }
 
 TEST(DemTimeStep, ExplicitStepAboveStableIsRefusedWithTheEstimate) {
