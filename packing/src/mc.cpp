@@ -254,7 +254,11 @@ McResult run_mc(Packing& packing, const McOptions& o) {
   std::vector<std::uint32_t> adj;  // pair index << 1 | side (0: particle is i, 1: particle is j)
   std::vector<Stats> partial;
   bool need_rebuild = true;
-  std::vector<ContactCounters> counters(static_cast<std::size_t>(threads));
+  // One counter block per thread, each on its own cache line (they are bumped on every query).
+  struct alignas(64) PaddedCounters {
+    ContactCounters c;
+  };
+  std::vector<PaddedCounters> counters(static_cast<std::size_t>(threads));
 
   auto rebuild = [&]() {
     const auto t0 = Clock::now();
@@ -324,7 +328,7 @@ McResult run_mc(Packing& packing, const McOptions& o) {
 #ifdef _OPENMP
       tid = omp_get_thread_num();
 #endif
-      ContactCounters& cnt = counters[static_cast<std::size_t>(tid)];
+      ContactCounters& cnt = counters[static_cast<std::size_t>(tid)].c;
       ContactOptions local = copt;
 #pragma omp for schedule(dynamic, 512)
       for (std::size_t k = 0; k < m; ++k) {
@@ -508,7 +512,8 @@ McResult run_mc(Packing& packing, const McOptions& o) {
     packing.poses[i] = Pose(p, q[i]);
   }
   res.phi = packing_fraction(packing);
-  for (const auto& cnt : counters) {
+  for (const auto& padded : counters) {
+    const ContactCounters& cnt = padded.c;
     res.contact_counters.queries += cnt.queries;
     res.contact_counters.fallbacks += cnt.fallbacks;
     res.contact_counters.not_converged += cnt.not_converged;
