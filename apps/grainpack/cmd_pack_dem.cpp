@@ -2,6 +2,7 @@
 // DIR/meta.json, DIR/contacts.csv and optional DIR/frames/frame_NNNNN.vtp + DIR/settled.vtp.
 #include "commands.hpp"
 
+#include "grainpack/dem/contacts_io.hpp"
 #include "grainpack/dem/simulation.hpp"
 #include "grainpack/geometry/json_config.hpp"
 #include "grainpack/geometry/mesh_io.hpp"
@@ -33,23 +34,6 @@ struct PackDemArgs {
   bool quiet = false;
 };
 
-std::string contacts_csv(const std::vector<ContactRecord>& contacts) {
-  std::string out;
-  out.reserve(contacts.size() * 200 + 256);
-  out += "# grainpack DEM contacts: one row per active contact of the settled state.\n";
-  out += "# id_b < 0 is a wall (wall = its index: 0 floor, then x-, x+, y-, y+ or the cylinder).\n";
-  out += "# normal from a to b; normal_force >= 0 N (repulsive); tangential force on b, N; overlap m.\n";
-  out += "id_a,id_b,wall,x,y,z,nx,ny,nz,overlap,normal_force,ft_x,ft_y,ft_z\n";
-  char buf[512];
-  for (const auto& c : contacts) {
-    std::snprintf(buf, sizeof buf, "%lld,%lld,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
-                  static_cast<long long>(c.id_a), static_cast<long long>(c.id_b), c.wall, c.point.x(), c.point.y(),
-                  c.point.z(), c.normal.x(), c.normal.y(), c.normal.z(), c.overlap, c.normal_force,
-                  c.tangential_force.x(), c.tangential_force.y(), c.tangential_force.z());
-    out += buf;
-  }
-  return out;
-}
 
 nlohmann::json boundary_json(const DemBoundary& b) {
   nlohmann::json j;
@@ -155,7 +139,7 @@ void run_pack_dem(const PackDemArgs& a, const std::string& command_line) {
                           {"failures", r.contact_counters.failures}};
   meta["threads"] = scene.threads;
   write_packing(dir, r.packing, meta);
-  write_file_atomically(dir / "contacts.csv", contacts_csv(r.contacts));
+  write_file_atomically(dir / "contacts.csv", format_contacts_csv(r.contacts));
   if (a.vtp) write_packing_mesh(dir / "settled.vtp", r.packing, MeshFormat::vtp, PackingExportOptions{});
   std::fprintf(stderr,
                "dem: %zu particles, %s after %.3f s (%llu steps, dt = %.4g s = %.3g T_R), %zu contacts, mean overlap "

@@ -12,8 +12,15 @@ int main(int argc, char** argv) {
   // One line per subcommand (declared in commands.hpp, defined in cmd_<name>.cpp).
   gc::register_mesh_command(app);
   gc::register_export_command(app);
+  gc::register_contact_command(app);
+  gc::register_validate_contacts_command(app);
+  gc::register_assemble_command(app);
+  gc::register_analyze_command(app);
+  gc::register_study_command(app);
   CLI::App* pack = app.add_subcommand("pack", "Pack an assembly: Monte Carlo (mc) or DEM deposition (dem)");
   pack->require_subcommand(1);
+  gc::register_pack_mc_command(*pack);
+  gc::register_pack_dem_command(*pack);
 
   try {
     app.parse(argc, argv);

@@ -37,6 +37,9 @@ std::vector<ContactForceRecord> read_contact_forces_csv(const std::filesystem::p
   std::ifstream in(file);
   if (!in) throw ContactForceFileError(file.string() + ": cannot open contact file");
   const std::vector<std::string> required{"i", "j", "px", "py", "pz", "nx", "ny", "nz", "fn", "ftx", "fty", "ftz"};
+  // The same columns under the names `grainpack pack dem` writes (dem/contacts_io.hpp).
+  const std::vector<std::string> dem_names{"id_a", "id_b", "x", "y", "z", "nx", "ny", "nz",
+                                           "normal_force", "ft_x", "ft_y", "ft_z"};
   std::vector<int> col(required.size(), -1);
   std::string line;
   std::size_t line_no = 0;
@@ -50,7 +53,9 @@ std::vector<ContactForceRecord> read_contact_forces_csv(const std::filesystem::p
     if (!have_header) {
       for (std::size_t k = 0; k < required.size(); ++k) {
         auto it = std::find(fields.begin(), fields.end(), required[k]);
-        if (it == fields.end()) throw ContactForceFileError(where + "header lacks column '" + required[k] + "'");
+        if (it == fields.end()) it = std::find(fields.begin(), fields.end(), dem_names[k]);
+        if (it == fields.end())
+          throw ContactForceFileError(where + "header lacks column '" + required[k] + "' (or '" + dem_names[k] + "')");
         col[k] = int(it - fields.begin());
       }
       have_header = true;

@@ -123,8 +123,16 @@ PackingMetrics compute_metrics(const Packing& packing, const MetricsOptions& opt
     m.notes.push_back(std::string(e.what()) + "; retried with r_max = 2 mean diameters");
     ro.r_max = 2.0 * mean_d;
     rn.r_max = 2.0;
-    m.rdf = radial_distribution(packing, ro);
-    m.rdf_normalised = radial_distribution(packing, rn);
+    try {
+      m.rdf = radial_distribution(packing, ro);
+      m.rdf_normalised = radial_distribution(packing, rn);
+    } catch (const std::invalid_argument& again) {
+      // A bed a few particles thick has no particle far enough from every wall to be a reference:
+      // report no g(r) rather than failing every other metric.
+      m.notes.push_back(std::string(again.what()) + "; g(r) not computed (the packing is too thin)");
+      m.rdf = Rdf{};
+      m.rdf_normalised = Rdf{};
+    }
   }
   m.seconds["rdf"] = since(t0);
 

@@ -266,7 +266,14 @@ LocalPackingFraction local_packing_fraction(const Packing& packing, const Vorono
       double total = 0.0;
       for (double v : cells.volume) total += v;
       const bool cylinder = walls.size() && walls.back().cylinder;
-      if (cells.unbounded == 0 && (std::abs(total - tessellated) <= 1e-9 * tessellated || cylinder)) {
+      // Surface points are locally co-spherical, so the Delaunay tetrahedra are nearly degenerate
+      // and their (inexact) circumcentres carry ~1e-8 relative round-off into the summed volume
+      // (measured: 1.3e-8 for 200 carrots x 400 points). A band of images that is too narrow leaves
+      // a deficit of order a whole cell (~1e-2), so 1e-6 still tells the two apart; it is far below
+      // the set-Voronoi approximation error itself (docs/metrics.md).
+      constexpr double set_voronoi_tiling_tolerance = 1e-6;
+      if (cells.unbounded == 0 &&
+          (std::abs(total - tessellated) <= set_voronoi_tiling_tolerance * tessellated || cylinder)) {
         out.method = cylinder ? "set-voronoi-cgal (cylinder wall: tangent-plane mirrors, approximate at the wall)"
                               : "set-voronoi-cgal";
         done = true;
