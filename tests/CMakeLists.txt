@@ -21,6 +21,15 @@ grainpack_add_test_suite(metrics grainpack::metrics grainpack::geometry ${VORO_L
 if(TARGET tests_metrics)
   target_include_directories(tests_metrics PRIVATE ${VORO_INCLUDE_DIR})
 endif()
+# The CLI tests in every suite run the built binary: build it with them.
+if(GRAINPACK_BUILD_APPS)
+  foreach(_suite geometry contact packing dem metrics)
+    if(TARGET tests_${_suite})
+      add_dependencies(tests_${_suite} grainpack)
+    endif()
+  endforeach()
+endif()
+
 # find_package(grainpack) from another CMake project, against a fresh install of this build.
 add_test(NAME consumer.find_package
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
