@@ -3,14 +3,14 @@
 // (exit code 2, one line on stderr), and the validation suite's JSON.
 #include "grainpack/geometry/packing_io.hpp"
 
+#include "cli_runner.hpp"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -38,31 +38,7 @@ struct Cleanup {
   }
 } cleanup;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct CliRun {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-CliRun run(const std::string& args) {
-  static int counter = 0;
-  const fs::path out = work_dir() / ("out" + std::to_string(counter) + ".txt");
-  const fs::path err = work_dir() / ("err" + std::to_string(counter++) + ".txt");
-  const std::string cmd = std::string(GRAINPACK_CLI) + " " + args + " >" + out.string() + " 2>" + err.string();
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
+grainpack::test::CliRun run(const std::string& args) { return grainpack::test::run_cli(args, work_dir()); }
 
 /// Rows of a contact CSV keyed by "i:j", each a column-name -> text map.
 std::map<std::string, std::map<std::string, std::string>> read_rows(const fs::path& file) {
@@ -106,7 +82,7 @@ TEST(CliContact, ListedPairsHaveTheClosedFormAnswer) {
   const fs::path dir = write_test_packing();
   const fs::path out = work_dir() / "pairs.csv";
   for (const char* method : {"analytic", "libccd", "libccd-mpr", "fcl-ellipsoid"}) {
-    const CliRun r = run("contact " + dir.string() + " --pairs 10:20,20:30,10:40 --method " + method + " --output " +
+    const grainpack::test::CliRun r = run("contact " + dir.string() + " --pairs 10:20,20:30,10:40 --method " + method + " --output " +
                          out.string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto rows = read_rows(out);
@@ -131,7 +107,7 @@ TEST(CliContact, ListedPairsHaveTheClosedFormAnswer) {
 TEST(CliContact, AllCandidatesFindsTheBroadPhasePairs) {
   const fs::path dir = write_test_packing();
   const fs::path out = work_dir() / "all.csv";
-  const CliRun r = run("contact " + (dir / "packing.csv").string() + " --all-candidates --output " + out.string());
+  const grainpack::test::CliRun r = run("contact " + (dir / "packing.csv").string() + " --all-candidates --output " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto rows = read_rows(out);
   EXPECT_EQ(rows.count("10:20"), 1u);
@@ -158,7 +134,7 @@ TEST(CliContact, BadInputIsAUsageError) {
       {"--pairs 10:30 --method fcl-ellipsoid --periodic 10,10,-1", "positive length"},
   };
   for (const auto& c : cases) {
-    const CliRun r = run("contact " + dir.string() + " " + c.args + out);
+    const grainpack::test::CliRun r = run("contact " + dir.string() + " " + c.args + out);
     EXPECT_EQ(r.exit_code, 2) << c.args << ": " << r.err;
     EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
@@ -166,7 +142,7 @@ TEST(CliContact, BadInputIsAUsageError) {
 }
 
 TEST(CliValidateContacts, JsonReportsEveryMethodWithoutNaN) {
-  const CliRun r = run("validate-contacts --shape prolate --shape carrot --size 1 --size 0.5 --pairs 64 --seed 3 "
+  const grainpack::test::CliRun r = run("validate-contacts --shape prolate --shape carrot --size 1 --size 0.5 --pairs 64 --seed 3 "
                        "--mesh-vertices 256 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
@@ -180,7 +156,7 @@ TEST(CliValidateContacts, JsonReportsEveryMethodWithoutNaN) {
   // analytic vs exact + (libccd_gjk_epa, libccd_mpr, fcl_mesh) x (analytic, exact); no
   // fcl_ellipsoid for a poly-ellipsoid.
   EXPECT_EQ(rows, 7);
-  const CliRun table = run("validate-contacts --shape sphere --pairs 16");
+  const grainpack::test::CliRun table = run("validate-contacts --shape sphere --pairs 16");
   ASSERT_EQ(table.exit_code, 0) << table.err;
   EXPECT_NE(table.out.find("libccd_gjk_epa"), std::string::npos);
   EXPECT_NE(table.out.find("fcl_ellipsoid"), std::string::npos);

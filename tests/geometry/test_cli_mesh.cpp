@@ -6,13 +6,13 @@
 #include "grainpack/geometry/mesh_io.hpp"
 #include "grainpack/geometry/poly_ellipsoid.hpp"
 
+#include "cli_runner.hpp"
+
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -39,32 +39,7 @@ struct Cleanup {
   }
 } cleanup;
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-/// Runs the CLI with `args` (already shell-quoted where needed).
-CliRun run_cli(const std::string& args) {
-  const fs::path out = work_dir() / "stdout.txt";
-  const fs::path err = work_dir() / "stderr.txt";
-  const std::string cmd = std::string("'") + GRAINPACK_CLI + "' " + args + " >'" + out.string() + "' 2>'" +
-                          err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
+grainpack::test::CliRun run_cli(const std::string& args) { return grainpack::test::run_cli(args, work_dir()); }
 
 int line_count(const std::string& s) {
   int n = 0;
@@ -85,7 +60,7 @@ TEST_F(CliMesh, EveryFormatOfEveryPreset) {
   for (const auto& preset : shape_presets()) {
     for (const char* ext : {"obj", "ply", "stl", "vtp"}) {
       const fs::path file = work_dir() / (preset.name + "." + ext);
-      const CliRun r = run_cli("mesh --shape " + preset.name + " --size 2.5 --resolution 200 --output '" +
+      const grainpack::test::CliRun r = run_cli("mesh --shape " + preset.name + " --size 2.5 --resolution 200 --output '" +
                             file.string() + "'");
       ASSERT_EQ(r.exit_code, 0) << r.err;
       EXPECT_NE(r.out.find("200 vertices, 396 triangles"), std::string::npos) << r.out;
@@ -111,7 +86,7 @@ TEST_F(CliMesh, EveryFormatOfEveryPreset) {
 
 TEST_F(CliMesh, CustomShapeExactVolume) {
   const fs::path file = work_dir() / "custom.vtp";
-  const CliRun r = run_cli("mesh --shape 1,0.4,0.6,0.5,0.7,0.3 --size 0.2 --resolution 500 --exact-volume --output '" +
+  const grainpack::test::CliRun r = run_cli("mesh --shape 1,0.4,0.6,0.5,0.7,0.3 --size 0.2 --resolution 500 --exact-volume --output '" +
                         file.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const MeshFileData d = read_mesh_file(file);
@@ -131,7 +106,7 @@ TEST_F(CliMesh, BadInputExitsTwoWithOneLine) {
         "mesh --shape sphere --resolution 11 --output '" + out + "'",
         "mesh --shape sphere --resolution abc --output '" + out + "'", std::string("mesh --shape sphere"),
         "mesh --shape sphere --output '" + (work_dir() / "no" / "dir.obj").string() + "'"}) {
-    const CliRun r = run_cli(args);
+    const grainpack::test::CliRun r = run_cli(args);
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
     EXPECT_EQ(line_count(r.err), 1) << args << "\n" << r.err;
     EXPECT_FALSE(fs::exists(out)) << args;
@@ -140,7 +115,7 @@ TEST_F(CliMesh, BadInputExitsTwoWithOneLine) {
 
 TEST_F(CliMesh, HelpOnBothSubcommands) {
   for (const char* sub : {"mesh", "export"}) {
-    const CliRun r = run_cli(std::string(sub) + " --help");
+    const grainpack::test::CliRun r = run_cli(std::string(sub) + " --help");
     EXPECT_EQ(r.exit_code, 0) << sub;
     EXPECT_NE(r.out.find("--output"), std::string::npos) << sub;
     EXPECT_NE(r.out.find("--resolution"), std::string::npos) << sub;
@@ -165,7 +140,7 @@ TEST_F(CliMesh, ExportEveryFormat) {
   const fs::path csv = write_packing_csv_by_hand();
   for (const char* ext : {"obj", "ply", "stl", "vtp"}) {
     const fs::path file = work_dir() / (std::string("packing.") + ext);
-    const CliRun r = run_cli("export '" + csv.string() + "' --format " + ext + " --resolution 64 --output '" +
+    const grainpack::test::CliRun r = run_cli("export '" + csv.string() + "' --format " + ext + " --resolution 64 --output '" +
                           file.string() + "'");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const MeshFileData d = read_mesh_file(file);
@@ -193,7 +168,7 @@ TEST_F(CliMesh, ExportEveryFormat) {
     EXPECT_NEAR(zmin, -1.0, std::string(ext) == "stl" ? 1e-7 : 1e-12) << ext;
   }
   // Directory argument and --format taken from the extension.
-  const CliRun r = run_cli("export '" + csv.parent_path().string() + "' --output '" +
+  const grainpack::test::CliRun r = run_cli("export '" + csv.parent_path().string() + "' --output '" +
                         (work_dir() / "fromdir.vtp").string() + "'");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(read_mesh_file(work_dir() / "fromdir.vtp").vertices.size(), 3U * 256U);  // default resolution 256
@@ -214,7 +189,7 @@ TEST_F(CliMesh, ExportBadInputExitsTwo) {
         "export '" + (work_dir() / "missing.csv").string() + "' --output '" + out + "'",
         "export '" + csv.string() + "' --resolution 3 --output '" + out + "'",
         "export '" + bad.string() + "' --output '" + out + "'"}) {
-    const CliRun r = run_cli(args);
+    const grainpack::test::CliRun r = run_cli(args);
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
     EXPECT_EQ(line_count(r.err), 1) << args << "\n" << r.err;
     EXPECT_FALSE(fs::exists(out)) << args;
