@@ -8,7 +8,6 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -22,21 +21,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path work_dir() {
-  static const fs::path dir = [] {
-    const fs::path d = fs::temp_directory_path() / ("grainpack_test_cli_contact_" + std::to_string(::getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
-}
-
-struct Cleanup {
-  ~Cleanup() {
-    std::error_code ec;
-    fs::remove_all(fs::temp_directory_path() / ("grainpack_test_cli_contact_" + std::to_string(::getpid())), ec);
-  }
-} cleanup;
+const grainpack::test::ScratchDirectory scratch_directory("grainpack_test_cli_contact");
+fs::path work_dir() { return scratch_directory.path(); }
 
 grainpack::test::CliRun run(const std::string& args) { return grainpack::test::run_cli(args, work_dir()); }
 

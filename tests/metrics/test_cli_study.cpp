@@ -14,8 +14,10 @@ using grainpack::test::run_cli;
 
 namespace {
 
+const grainpack::test::ScratchDirectory scratch_root("grainpack_test_cli_study");
+
 fs::path scratch(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("grainpack_test_study_" + name);
+  const fs::path p = scratch_root.path() / name;
   fs::remove_all(p);
   fs::create_directories(p);
   return p;
