@@ -1,24 +1,27 @@
 // `grainpack assemble` end to end through the installed binary (GRAINPACK_CLI): outputs, the
 // histogram, determinism of the files, and exit code 2 with one line for bad input.
+#include "cli_runner.hpp"
 #include "grainpack/geometry/packing_io.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
+#include <algorithm>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
-
-#include <sys/wait.h>
-#include <unistd.h>
+#include <utility>
 
 namespace fs = std::filesystem;
+using grainpack::test::read_text;
 using testing::HasSubstr;
 
 namespace {
+
+/// One scratch tree per test process, removed at exit.
+const fs::path& scratch_root() {
+  static const grainpack::test::ScratchDirectory root("grainpack-cli-assemble");
+  return root.path();
+}
 
 struct CliRun {
   int exit_code = -1;
@@ -26,29 +29,13 @@ struct CliRun {
 };
 
 CliRun run(const std::string& args) {
-  const std::string cmd = std::string(GRAINPACK_CLI) + " " + args + " 2>&1";
-  CliRun r;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string read_text(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  const grainpack::test::CliRun r = grainpack::test::run_cli(args, scratch_root() / "cli");
+  return {r.exit_code, r.out + r.err};
 }
 
 fs::path scratch(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("grainpack-cli-assemble-" + std::to_string(::getpid())) / name;
+  const fs::path p = scratch_root() / name;
   fs::remove_all(p);
-  fs::create_directories(p.parent_path());
   return p;
 }
 
