@@ -113,6 +113,21 @@ inline ContactResult centre_line_guess(const PairFrame& f) {
   return r;
 }
 
+/// The poses are not finite: nothing can be computed. The answer is a reported failure with an
+/// overlap of the combined bounding radii, so that an MC move is rejected and a DEM run notices.
+inline bool poses_finite(const Pose& pose_a, const Pose& pose_b) {
+  return all_finite(pose_a.position) && all_finite(pose_b.position) && all_finite(pose_a.orientation) &&
+         all_finite(pose_b.orientation);
+}
+inline ContactResult non_finite_pose_result(const PolyEllipsoid& a, const PolyEllipsoid& b) {
+  ContactResult r;
+  r.status = ContactStatus::failed;
+  r.overlap = true;
+  r.penetration = a.bounding_radius() + b.bounding_radius();
+  r.residual = std::numeric_limits<double>::max();
+  return r;
+}
+
 inline bool result_finite(const ContactResult& r) {
   return std::isfinite(r.penetration) && all_finite(r.normal) && all_finite(r.witness_a) &&
          all_finite(r.witness_b) && all_finite(r.contact_point) && std::isfinite(r.residual);

@@ -86,15 +86,8 @@ const fcl::CollisionGeometry<double>& ContactEngine::FclCache::geometry(const Po
 ContactResult ContactEngine::FclCache::query(const PolyEllipsoid& a, const Pose& pose_a, const PolyEllipsoid& b,
                                              const Pose& pose_b, const ContactOptions& options) {
   using namespace detail;
+  if (!poses_finite(pose_a, pose_b)) return non_finite_pose_result(a, b);
   ContactResult r;
-  if (!all_finite(pose_a.position) || !all_finite(pose_b.position) || !all_finite(pose_a.orientation) ||
-      !all_finite(pose_b.orientation)) {
-    r.status = ContactStatus::failed;
-    r.overlap = true;
-    r.penetration = a.bounding_radius() + b.bounding_radius();
-    r.residual = std::numeric_limits<double>::max();
-    return r;
-  }
   if (options.method == ContactMethod::fcl_mesh && options.fcl_mesh_vertices < 12)
     throw std::invalid_argument("fcl_mesh_vertices must be >= 12, got " + std::to_string(options.fcl_mesh_vertices));
   const auto& ga = geometry(a, options.method, options.fcl_mesh_vertices);

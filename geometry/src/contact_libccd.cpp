@@ -201,16 +201,12 @@ GjkDistanceResult gjk_distance(const PairFrame& f, double tolerance, int max_ite
 ContactResult contact_libccd(const PolyEllipsoid& a, const Pose& pose_a, const PolyEllipsoid& b, const Pose& pose_b,
                              const ContactOptions& options, ContactCounters* counters) {
   using namespace detail;
-  ContactResult r;
-  if (!all_finite(pose_a.position) || !all_finite(pose_b.position) || !all_finite(pose_a.orientation) ||
-      !all_finite(pose_b.orientation)) {
-    r.status = ContactStatus::failed;
-    r.overlap = true;
-    r.penetration = a.bounding_radius() + b.bounding_radius();
-    r.residual = std::numeric_limits<double>::max();
-    count_result(counters, r);
-    return r;
+  if (!poses_finite(pose_a, pose_b)) {
+    const ContactResult failed = non_finite_pose_result(a, b);
+    count_result(counters, failed);
+    return failed;
   }
+  ContactResult r;
   const PairFrame f(a, pose_a, b, pose_b);
   // Below 1e-14 L the EPA stopping rule (a squared length below tol) asks for a polytope finer
   // than round-off; above 1e-2 the answer is meaningless. Clamp rather than loop or mislead.

@@ -25,11 +25,8 @@ using grainpack::PolyEllipsoid;
 using grainpack::Pose;
 namespace gt = grainpack::test;
 
-double angle(const Eigen::Vector3d& u, const Eigen::Vector3d& v) { return std::atan2(u.cross(v).norm(), u.dot(v)); }
-
-bool finite(const ContactResult& r) {
-  return std::isfinite(r.penetration) && r.normal.allFinite() && r.witness_a.allFinite() && r.witness_b.allFinite();
-}
+using grainpack::test::angle_between;
+using grainpack::test::result_finite;
 
 ContactOptions fcl_options(ContactMethod m, int vertices = 1024) {
   ContactOptions o;
@@ -56,10 +53,10 @@ TEST(ContactFcl, EllipsoidPrimitiveMatchesExactConstructions) {
     const double delta = (k % 2 ? 1.0 : -3.0) * l * std::pow(10.0, -3.0 + 2.0 * u(rng));
     const auto e = gt::make_exact_contact(a, pa, b, gt::random_rotation(rng), gt::random_direction(rng), delta);
     const ContactResult r = engine.query(a, pa, b, e.pose_b, fcl_options(ContactMethod::fcl_ellipsoid));
-    ASSERT_TRUE(finite(r));
+    ASSERT_TRUE(result_finite(r));
     EXPECT_EQ(r.overlap, delta > 0.0);
     EXPECT_NEAR(r.penetration, delta, 1e-4 * l) << grainpack::format_contact_configuration(a, pa, b, e.pose_b);
-    EXPECT_LT(angle(r.normal, e.normal), 2e-2);
+    EXPECT_LT(angle_between(r.normal, e.normal), 2e-2);
     EXPECT_LT((r.witness_a - e.witness_a).norm(), 1e-2 * l);
   }
   EXPECT_EQ(engine.counters().queries, 60u);
@@ -79,10 +76,10 @@ TEST(ContactFcl, MeshErrorFallsWithResolution) {
     const auto e = gt::make_exact_contact(a, pa, b, gt::random_rotation(rng), gt::random_direction(rng), delta);
     const ContactResult r64 = engine.query(a, pa, b, e.pose_b, fcl_options(ContactMethod::fcl_mesh, 64));
     const ContactResult r1k = engine.query(a, pa, b, e.pose_b, fcl_options(ContactMethod::fcl_mesh, 1024));
-    ASSERT_TRUE(finite(r64) && finite(r1k));
+    ASSERT_TRUE(result_finite(r64) && result_finite(r1k));
     err64.push_back(std::abs(r64.penetration - delta) / l);
     err1024.push_back(std::abs(r1k.penetration - delta) / l);
-    EXPECT_LT(angle(r1k.normal, e.normal), 0.1);
+    EXPECT_LT(angle_between(r1k.normal, e.normal), 0.1);
   }
   // Sag of a 1024-vertex mesh of the prolate is ~1e-3 L (measured median 1e-3, ECOSYSTEM §3: 1 %
   // relative at P = 0.1 a_min); 64 vertices are ~30x coarser in area.
@@ -102,7 +99,7 @@ TEST(ContactFcl, MeshesHandlePolyEllipsoidsAndTheEllipsoidPrimitiveRefusesThem) 
     const double delta = l * (-0.2 + 0.4 * u(rng));
     const auto e = gt::make_exact_contact(a, pa, b, gt::random_rotation(rng), gt::random_direction(rng), delta);
     const ContactResult r = engine.query(a, pa, b, e.pose_b, fcl_options(ContactMethod::fcl_mesh, 1024));
-    ASSERT_TRUE(finite(r));
+    ASSERT_TRUE(result_finite(r));
     // The carrot's tip (curvature radius 0.16) makes the sag of a 1024-vertex mesh ~1e-2 L there.
     EXPECT_NEAR(r.penetration, delta, 3e-2 * l);
   }
@@ -126,7 +123,7 @@ TEST(ContactFcl, TightTolerancesAreClampedSoTheProcessNeverAborts) {
     const double delta = 0.3 * std::pow(10.0, -3.0 + 2.5 * u(rng));
     const auto e = gt::make_exact_contact(a, pa, b, gt::random_rotation(rng), gt::random_direction(rng), delta);
     const ContactResult r = engine.query(a, pa, b, e.pose_b, o);
-    ASSERT_TRUE(finite(r));
+    ASSERT_TRUE(result_finite(r));
     EXPECT_NEAR(r.penetration, delta, 1e-4 * 0.3);
   }
 }
@@ -162,7 +159,7 @@ TEST(ContactFcl, NearestPointsAreWorldFrameAndTranslationInvariant) {
     const Pose pb(origin + Eigen::Vector3d(1.7, 0, 0), Eigen::Quaterniond::Identity());
     const ContactResult r = engine.query(a, pa, b, pb, fcl_options(ContactMethod::fcl_ellipsoid));
     EXPECT_NEAR(r.penetration, -0.2, 1e-5);
-    EXPECT_LT(angle(r.normal, Eigen::Vector3d::UnitX()), 1e-3);
+    EXPECT_LT(angle_between(r.normal, Eigen::Vector3d::UnitX()), 1e-3);
     EXPECT_LT((r.witness_a - (origin + Eigen::Vector3d(1.0, 0, 0))).norm(), 1e-3);
     EXPECT_LT((r.witness_b - (origin + Eigen::Vector3d(1.2, 0, 0))).norm(), 1e-3);
   }

@@ -22,12 +22,8 @@ using grainpack::PolyEllipsoid;
 using grainpack::Pose;
 namespace gt = grainpack::test;
 
-double angle(const Eigen::Vector3d& u, const Eigen::Vector3d& v) { return std::atan2(u.cross(v).norm(), u.dot(v)); }
-
-bool finite(const ContactResult& r) {
-  return std::isfinite(r.penetration) && r.normal.allFinite() && r.witness_a.allFinite() && r.witness_b.allFinite() &&
-         r.contact_point.allFinite();
-}
+using grainpack::test::angle_between;
+using grainpack::test::result_finite;
 
 ContactOptions options(ContactMethod m, double tol = 1e-10) {
   ContactOptions o;
@@ -49,7 +45,7 @@ TEST(ContactLibccd, MprIsExactForSpheresAtAnyOverlap) {
     const ContactResult r = grainpack::contact_libccd(a, pa, b, pb, options(ContactMethod::libccd_mpr));
     EXPECT_TRUE(r.overlap);
     EXPECT_NEAR(r.penetration, delta, 1e-12 * 0.6) << delta;
-    EXPECT_LT(angle(r.normal, n), 1e-10);
+    EXPECT_LT(angle_between(r.normal, n), 1e-10);
     EXPECT_NEAR((r.witness_a - (pa.position + 1.0 * n)).norm(), 0.0, 1e-10);
   }
 }
@@ -67,12 +63,12 @@ TEST(ContactLibccd, GjkEpaMatchesExactConstructionsOnPresets) {
       if (delta > gt::exact_depth_limit(a, b)) continue;
       const auto e = gt::make_exact_contact(a, pa, b, gt::random_rotation(rng), gt::random_direction(rng), delta);
       const ContactResult r = grainpack::contact_libccd(a, pa, b, e.pose_b, options(ContactMethod::libccd_gjk_epa));
-      ASSERT_TRUE(finite(r));
+      ASSERT_TRUE(result_finite(r));
       EXPECT_TRUE(r.overlap) << name << " " << delta;
       // sqrt(tol) = 1e-5 L is EPA's resolution; 5e-5 covers the measured maximum (2.8e-5 L).
       EXPECT_NEAR(r.penetration, delta, 5e-5 * l) << name;
       // The normal of the nearest polytope face: measured <= 5e-3 rad above 1e-4 L.
-      EXPECT_LT(angle(r.normal, e.normal), 2e-2) << name << " delta/L " << delta / l;
+      EXPECT_LT(angle_between(r.normal, e.normal), 2e-2) << name << " delta/L " << delta / l;
       // Witness points from libccd's pos (an average of polytope support points) +- P n / 2:
       // measured up to 1e-2 L; they are the weak part of this method.
       EXPECT_LT((r.witness_a - e.witness_a).norm(), 3e-2 * l) << name;
@@ -94,14 +90,14 @@ TEST(ContactLibccd, SeparatedDistanceIsBoundedByTheDualityGap) {
       const auto e = gt::make_exact_contact(a, pa, b, gt::random_rotation(rng), gt::random_direction(rng), delta);
       for (ContactMethod m : {ContactMethod::libccd_gjk_epa, ContactMethod::libccd_mpr}) {
         const ContactResult r = grainpack::contact_libccd(a, pa, b, e.pose_b, options(m));
-        ASSERT_TRUE(finite(r));
+        ASSERT_TRUE(result_finite(r));
         EXPECT_FALSE(r.overlap);
         EXPECT_EQ(r.status, ContactStatus::converged) << grainpack::format_contact_configuration(a, pa, b, e.pose_b);
         // The duality gap |v| - v.w/|v| <= tol = 1e-10 L bounds the error; 1e-9 L leaves room for
         // the round-off of the construction itself.
         EXPECT_NEAR(r.penetration, delta, 1e-9 * l) << name;
         // Angle error theta costs ~ size * theta^2 in the distance: 1e-10 L allows ~1e-5 rad.
-        EXPECT_LT(angle(r.normal, e.normal), 1e-4) << name;
+        EXPECT_LT(angle_between(r.normal, e.normal), 1e-4) << name;
         EXPECT_LT((r.witness_a - e.witness_a).norm(), 1e-4 * l) << name;
       }
     }
@@ -124,10 +120,10 @@ TEST(ContactLibccd, GrazingContactNeverFlipsBeyondTheResolution) {
     const double delta = (k % 2 == 0) ? mag : -mag;
     const auto e = gt::make_exact_contact(a, pa, b, gt::random_rotation(rng), gt::random_direction(rng), delta);
     const ContactResult r = grainpack::contact_libccd(a, pa, b, e.pose_b, options(ContactMethod::libccd_gjk_epa));
-    ASSERT_TRUE(finite(r));
+    ASSERT_TRUE(result_finite(r));
     EXPECT_NEAR(r.penetration, delta, 2e-5 * l);
     if (delta < 0.0 && mag > 1e-10 * l) EXPECT_LE(r.penetration, 0.0) << grainpack::format_contact_configuration(a, pa, b, e.pose_b);
-    EXPECT_LT(angle(r.normal, e.normal), 0.05);
+    EXPECT_LT(angle_between(r.normal, e.normal), 0.05);
   }
 }
 
@@ -145,7 +141,7 @@ TEST(ContactLibccd, MprDepthIsAlongTheCentreLineSoNeverBelowTheMinimum) {
     const double delta = l * (0.01 + 0.4 * u(rng));
     const auto e = gt::make_exact_contact(a, pa, b, gt::random_rotation(rng), gt::random_direction(rng), delta);
     const ContactResult r = grainpack::contact_libccd(a, pa, b, e.pose_b, options(ContactMethod::libccd_mpr));
-    ASSERT_TRUE(finite(r));
+    ASSERT_TRUE(result_finite(r));
     EXPECT_TRUE(r.overlap);
     EXPECT_GE(r.penetration, delta - 1e-6 * l);
     EXPECT_LE(r.penetration, 2.0 * delta);
@@ -169,7 +165,7 @@ TEST(ContactLibccd, SymmetryUnderSwap) {
     const ContactResult ba = grainpack::contact_libccd(b, e.pose_b, a, pa, o);
     // Each is within its own accuracy of the truth (5e-5 L for EPA), so of each other.
     EXPECT_NEAR(ab.penetration, ba.penetration, 1e-4 * l);
-    EXPECT_LT(angle(ab.normal, -ba.normal), 2e-2);
+    EXPECT_LT(angle_between(ab.normal, -ba.normal), 2e-2);
   }
 }
 
@@ -187,7 +183,7 @@ TEST(ContactLibccd, InvariantUnderCommonMotionAndScale) {
     const ContactResult r1 = grainpack::contact_libccd(a, Pose(pa.position + far, pa.orientation), b,
                                                        Pose(e.pose_b.position + far, e.pose_b.orientation), options(m));
     EXPECT_NEAR(r1.penetration, r0.penetration, 1e-8);
-    EXPECT_LT(angle(r1.normal, r0.normal), 1e-6);
+    EXPECT_LT(angle_between(r1.normal, r0.normal), 1e-6);
     EXPECT_LT((r1.witness_a - far - r0.witness_a).norm(), 1e-6);
     // Scale-free: everything x1000 gives exactly the same pair-frame problem.
     const PolyEllipsoid a3 = grainpack::make_preset_shape("oblate", 1000.0);
@@ -195,7 +191,7 @@ TEST(ContactLibccd, InvariantUnderCommonMotionAndScale) {
     const ContactResult r2 = grainpack::contact_libccd(a3, Pose(1000.0 * pa.position, pa.orientation), b3,
                                                        Pose(1000.0 * e.pose_b.position, e.pose_b.orientation), options(m));
     EXPECT_NEAR(r2.penetration, 1000.0 * r0.penetration, 1e-9 * 1000.0);
-    EXPECT_LT(angle(r2.normal, r0.normal), 1e-9);
+    EXPECT_LT(angle_between(r2.normal, r0.normal), 1e-9);
     // A common rotation: libccd's first direction changes with the frame, so the answers agree
     // only to the method's accuracy (5e-5 L EPA; MPR's centre-line depth is rotation-covariant).
     const Eigen::Quaterniond q = gt::random_rotation(rng);
@@ -203,7 +199,7 @@ TEST(ContactLibccd, InvariantUnderCommonMotionAndScale) {
         grainpack::contact_libccd(a, Pose(q * pa.position, q * pa.orientation), b,
                                   Pose(q * e.pose_b.position, q * e.pose_b.orientation), options(m));
     EXPECT_NEAR(r3.penetration, r0.penetration, 1e-4 * 0.4);
-    EXPECT_LT(angle(r3.normal, q * r0.normal), 2e-2);
+    EXPECT_LT(angle_between(r3.normal, q * r0.normal), 2e-2);
   }
 }
 
@@ -216,7 +212,7 @@ TEST(ContactLibccd, NearlyCoincidentCentresGiveAFiniteDeepAnswer) {
     const gt::OracleResult o = gt::brute_force_contact(a, pa, b, pb, 4000, 6);
     for (ContactMethod m : {ContactMethod::libccd_gjk_epa, ContactMethod::libccd_mpr}) {
       const ContactResult r = grainpack::contact_libccd(a, pa, b, pb, options(m));
-      ASSERT_TRUE(finite(r)) << eps;
+      ASSERT_TRUE(result_finite(r)) << eps;
       EXPECT_TRUE(r.overlap);
       // The true P is one minor axis. libccd 2.1's EPA stops early here (depth ~1e-16), which
       // the plausibility check catches: the GJK+EPA method then reports MPR's centre-line depth,
@@ -235,13 +231,13 @@ TEST(ContactLibccd, BadInputNeverReturnsNaN) {
   grainpack::ContactCounters counters;
   const ContactResult r = grainpack::contact_libccd(a, Pose(), a, bad, options(ContactMethod::libccd_gjk_epa), &counters);
   EXPECT_EQ(r.status, ContactStatus::failed);
-  EXPECT_TRUE(finite(r));
+  EXPECT_TRUE(result_finite(r));
   EXPECT_EQ(counters.failures, 1u);
   // Tolerances outside libccd's workable range are clamped, not obeyed into a hang.
   for (double tol : {0.0, -1.0, nan, 1.0}) {
     const ContactResult q = grainpack::contact_libccd(a, Pose(), a, Pose(Eigen::Vector3d(1.5, 0, 0), Eigen::Quaterniond::Identity()),
                                                       options(ContactMethod::libccd_gjk_epa, tol));
-    EXPECT_TRUE(finite(q));
+    EXPECT_TRUE(result_finite(q));
     EXPECT_NEAR(q.penetration, 0.5, 1e-2);
   }
 }

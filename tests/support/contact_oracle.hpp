@@ -15,6 +15,7 @@
 ///    tangent ball of radius >= rho_A + rho_B at every point (Blaschke's rolling theorem), so delta
 ///    is the global minimum of f: P = delta exactly. Use delta <= 0.9 (rho_A + rho_B).
 
+#include "grainpack/geometry/contact.hpp"
 #include "grainpack/geometry/poly_ellipsoid.hpp"
 #include "grainpack/geometry/pose.hpp"
 
@@ -29,6 +30,17 @@
 #include <vector>
 
 namespace grainpack::test {
+
+/// Angle between two vectors, rad; accurate near 0 and pi (atan2 of |u x v| and u.v).
+inline double angle_between(const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
+  return std::atan2(u.cross(v).norm(), u.dot(v));
+}
+
+/// Every geometric output of a contact query is finite (the "no NaN reaches the caller" contract).
+inline bool result_finite(const ContactResult& r) {
+  return std::isfinite(r.penetration) && r.normal.allFinite() && r.witness_a.allFinite() &&
+         r.witness_b.allFinite() && r.contact_point.allFinite();
+}
 
 /// World support point of a posed body: c + R s(R^T d).
 inline Eigen::Vector3d world_support(const PolyEllipsoid& shape, const Pose& pose, const Eigen::Vector3d& d) {
