@@ -136,6 +136,47 @@ Eigen::Quaterniond rotate(const Eigen::Quaterniond& q, const Eigen::Vector3d& th
 
 }  // namespace
 
+namespace detail {
+
+std::vector<std::uint32_t> morton_order(const Packing& packing) {
+  const std::size_t n = packing.size();
+  std::vector<Eigen::Vector3d> x(n);
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max());
+  Eigen::Vector3d hi = -lo;
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] = packing.poses[i].to_world(packing.shapes[i].centroid());
+    lo = lo.cwiseMin(x[i]);
+    hi = hi.cwiseMax(x[i]);
+  }
+  // 10 bits per axis over the bounding box of the centroids (cells ~ L/1024, far below a particle
+  // size for N <= 10^8): a 30-bit Morton key; ties keep the packing order.
+  auto spread = [](std::uint64_t v) {  // bit b of v -> bit 3b
+    v &= 0x3ffu;
+    v = (v | (v << 16)) & 0x30000ffull;
+    v = (v | (v << 8)) & 0x300f00full;
+    v = (v | (v << 4)) & 0x30c30c3ull;
+    v = (v | (v << 2)) & 0x9249249ull;
+    return v;
+  };
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> key(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint64_t code = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double span = hi[k] - lo[k];
+      const double u = span > 0.0 && std::isfinite(span) ? (x[i][k] - lo[k]) / span : 0.0;
+      const auto cell = static_cast<std::uint64_t>(std::clamp(u * 1024.0, 0.0, 1023.0));
+      code |= spread(cell) << k;
+    }
+    key[i] = {code, static_cast<std::uint32_t>(i)};
+  }
+  std::sort(key.begin(), key.end());
+  std::vector<std::uint32_t> perm(n);
+  for (std::size_t i = 0; i < n; ++i) perm[i] = key[i].second;
+  return perm;
+}
+
+}  // namespace detail
+
 double packing_fraction(const Packing& packing) {
   const Domain& d = packing.domain;
   const Eigen::Vector3d len = d.lengths();
@@ -191,16 +232,26 @@ McResult run_mc(Packing& packing, const McOptions& o) {
 
   McResult res;
   // --- particle state, flat arrays ------------------------------------------------------------------
-  const auto& shapes = packing.shapes;
+  // Particles are processed in a spatial (Morton) order of their initial centroids, so that a
+  // particle's neighbours are near it in memory: with the random initial order every pair touches
+  // two random cache lines, which made a sweep ~1.5x (10k) to ~3x (100k) slower per particle than
+  // at 1k. `perm[k]` is the packing index of internal particle k; the result is written back
+  // through it. The order depends only on the initial state, so it changes nothing about
+  // determinism (seed and thread count) and the moves are the same formulas.
+  const std::vector<std::uint32_t> perm = detail::morton_order(packing);
+  std::vector<PolyEllipsoid> shapes;
+  shapes.reserve(n);
+  for (std::size_t k = 0; k < n; ++k) shapes.push_back(packing.shapes[perm[k]]);
   std::vector<Eigen::Vector3d> cbody(n), c(n), ref(n), move(n), theta(n);
   std::vector<Eigen::Quaterniond> q(n);
   std::vector<double> rb(n), req(n), mass(n);
   std::vector<unsigned char> sphere(n);
   double rb_mean = 0.0, rb_max = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
+    const Pose& pose = packing.poses[perm[i]];
     cbody[i] = shapes[i].centroid();
-    q[i] = packing.poses[i].orientation.normalized();
-    c[i] = packing.poses[i].position + q[i] * cbody[i];
+    q[i] = pose.orientation.normalized();
+    c[i] = pose.position + q[i] * cbody[i];
     rb[i] = shapes[i].bounding_radius_about_centroid();
     req[i] = shapes[i].equivalent_radius();
     mass[i] = shapes[i].volume();
@@ -218,7 +269,7 @@ McResult run_mc(Packing& packing, const McOptions& o) {
       const Eigen::Vector3d len = dom.lengths();
       return solid / (len.x() * len.y() * len.z());
     }
-    for (std::size_t i = 0; i < n; ++i) packing.poses[i] = Pose(c[i] - q[i] * cbody[i], q[i]);
+    for (std::size_t i = 0; i < n; ++i) packing.poses[perm[i]] = Pose(c[i] - q[i] * cbody[i], q[i]);
     return packing_fraction(packing);
   };
   if (periodic) {
@@ -342,6 +393,27 @@ McResult run_mc(Packing& packing, const McOptions& o) {
         pair_rel[k] = 0.0;
         const double reach = rb[i] + rb[j];
         if ((cj - c[i]).squaredNorm() >= reach * reach) continue;  // bounding spheres apart
+        if (sphere[i] && sphere[j]) {
+          // Two spheres: the closed form of contact_analytic (normal along the centre line,
+          // witness points on the surfaces), inline: it is most of a sphere sweep's narrow phase
+          // and needs neither the poses nor the shapes (for a sphere rb is the radius).
+          const Eigen::Vector3d dc = cj - c[i];
+          const double dist = dc.norm();
+          if (dist > 0.0) {  // coincident centres: contact_analytic's documented choice below
+            ++cnt.queries;
+            const Eigen::Vector3d nrm = dc / dist;
+            s.normal = nrm;
+            s.has_normal = true;
+            const double pen = reach - dist;
+            if (!(pen > 0.0)) continue;
+            s.overlap = true;
+            s.d_i = rb[i] * nrm;                // witness_i - c_i
+            s.d_j = -rb[j] * nrm;               // witness_j - c_j
+            s.delta = dc + s.d_j - s.d_i;       // witness_j - witness_i = -pen * nrm
+            pair_rel[k] = relative_overlap(pen, req[i], req[j]);
+            continue;
+          }
+        }
         const Pose pi(c[i] - q[i] * cbody[i], q[i]);
         const Pose pj(cj - q[j] * cbody[j], q[j]);
         if (!(sphere[i] && sphere[j])) {
@@ -509,7 +581,7 @@ McResult run_mc(Packing& packing, const McOptions& o) {
     Eigen::Vector3d p = c[i] - q[i] * cbody[i];
     if (periodic)
       for (int k = 0; k < 3; ++k) p[k] -= len[k] * std::floor((p[k] - dom.lower[k]) / len[k]);
-    packing.poses[i] = Pose(p, q[i]);
+    packing.poses[perm[i]] = Pose(p, q[i]);
   }
   res.phi = packing_fraction(packing);
   for (const auto& padded : counters) {

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace grainpack {
 
@@ -138,5 +139,12 @@ McResult pack_mc(const Packing& assembly, const McOptions& options, Packing& out
 /// Packing fraction: solid volume / domain volume; for a container the height is the highest
 /// particle point above the floor.
 double packing_fraction(const Packing& packing);
+
+namespace detail {
+/// The particles of `packing` in the Morton (Z-curve) order of their centroids over the centroids'
+/// bounding box (10 bits per axis); ties in packing order. run_mc processes particles in this
+/// order for memory locality. Returns a permutation of 0..N-1.
+std::vector<std::uint32_t> morton_order(const Packing& packing);
+}  // namespace detail
 
 }  // namespace grainpack
