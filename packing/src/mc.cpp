@@ -389,6 +389,7 @@ McResult run_mc(Packing& packing, const McOptions& o) {
         if (periodic)
           for (int ax = 0; ax < 3; ++ax) shift[ax] = s.image[static_cast<std::size_t>(ax)] * len[ax];
         const Eigen::Vector3d cj = c[j] + shift;
+        const bool was_overlap = s.overlap;
         s.overlap = false;
         pair_rel[k] = 0.0;
         const double reach = rb[i] + rb[j];
@@ -420,13 +421,20 @@ McResult run_mc(Packing& packing, const McOptions& o) {
           // Cheap exact rejection for elongated shapes, whose bounding spheres overlap far more
           // often than the bodies: the centre line u is a separating axis if the extent of i along
           // u ends before that of j begins (max_A u.x < min_B u.x  =>  no overlap).
+          // Tried first, for a pair that did not overlap in the last sweep: the normal the solver
+          // returned then (a separating direction for a separated pair), which moves little per
+          // sweep. Both tests are exact, so they only skip queries whose answer is "no overlap".
+          auto separated_along = [&](const Eigen::Vector3d& u) {
+            const double max_i = u.dot(pi.position) + shapes[i].support_value(pi.direction_to_body(u));
+            const double min_j = u.dot(pj.position) - shapes[j].support_value(pj.direction_to_body(-u));
+            return min_j > max_i;
+          };
+          if (!was_overlap && s.has_normal && separated_along(s.normal)) continue;
           Eigen::Vector3d u = cj - c[i];
           const double len_u = u.norm();
           if (len_u > 0.0) {
             u /= len_u;
-            const double max_i = u.dot(pi.position) + shapes[i].support_value(pi.direction_to_body(u));
-            const double min_j = u.dot(pj.position) - shapes[j].support_value(pj.direction_to_body(-u));
-            if (min_j > max_i) continue;
+            if (separated_along(u)) continue;
           }
         }
         local.initial_normal = (o.warm_start && s.has_normal) ? &s.normal : nullptr;
