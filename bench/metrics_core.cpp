@@ -1,5 +1,6 @@
-// Cost of the packing metrics at 100 000 particles (spheres and ellipsoids), each metric alone and
-// all together (compute_metrics without set-Voronoi). scripts/bench-metrics.sh turns the JSON
+// Cost of the packing metrics at 100 000 particles (spheres and the four non-spherical presets in
+// dense stretched-FCC packings), each metric alone and all together (compute_metrics; set-Voronoi
+// of non-spheres separately, per surface point). scripts/bench-metrics.sh turns the JSON
 // output into the docs/metrics.md tables.
 #include "grainpack/metrics/metrics.hpp"
 
@@ -7,21 +8,33 @@
 
 #include <benchmark/benchmark.h>
 
+#include <map>
+#include <string>
+#include <utility>
+
 using namespace grainpack;
 
 namespace {
 
-// 25^3 FCC cells = 62 500 spheres; 29^3 * 4 = 97 556; use 29 (closest to 1e5 with FCC).
-const Packing& spheres_100k() {
-  static const Packing p = bench::fcc_spheres(29, 0.02, 1.0, 1);
-  return p;
+// The packings: 0 = spheres, 1-4 = prolate, oblate, carrot, half-dome. Each is 29^3 FCC cells
+// = 97 556 particles (closest to 1e5 with FCC), radii shrunk by up to 2 %, centres jittered in the
+// freed room; the non-spheres are the stretched FCC of bench::fcc_shapes (dense: phi 0.52-0.70,
+// ~12 near neighbours each, so the narrow phase runs on every FCC neighbour pair).
+// `size` 1 is the 10^4 version (14^3 cells = 10 976 particles).
+constexpr const char* shape_names[] = {"sphere", "prolate", "oblate", "carrot", "half-dome"};
+
+const Packing& packing(int which, int size = 0) {
+  static std::map<std::pair<int, int>, Packing> cache;
+  auto it = cache.find({which, size});
+  if (it == cache.end()) {
+    const int n = size == 0 ? 29 : 14;
+    Packing p = which == 0 ? bench::fcc_spheres(n, 0.02, 1.0, 1)
+                           : bench::fcc_shapes(shape_names[which], n, 0.02, 1.0, unsigned(1 + which));
+    it = cache.emplace(std::make_pair(which, size), std::move(p)).first;
+  }
+  return it->second;
 }
-const Packing& ellipsoids_100k() {
-  // 46^3 = 97 336 prolate spheroids 2:1:1 (a = 0.5), spacing 1.02: bounding spheres overlap, bodies
-  // mostly do not, so the narrow phase runs the general solver on every candidate pair.
-  static const Packing p = bench::jittered_shapes(PolyEllipsoid::ellipsoid(0.5, 0.25, 0.25), 46, 1.02, 0.05, 2);
-  return p;
-}
+const Packing& spheres_100k() { return packing(0); }
 
 void set_counters(benchmark::State& state, const Packing& p) {
   state.counters["particles"] = double(p.size());
@@ -30,8 +43,8 @@ void set_counters(benchmark::State& state, const Packing& p) {
                                                              benchmark::Counter::kInvert);
 }
 
-const Packing& pick(int which) { return which == 0 ? spheres_100k() : ellipsoids_100k(); }
-const char* label(int which) { return which == 0 ? "spheres" : "prolate 2:1:1"; }
+const Packing& pick(int which) { return packing(which); }
+std::string label(int which) { return which == 0 ? "spheres" : std::string(shape_names[which]) + " (aligned, FCC)"; }
 
 void BM_PackingFractionCentral(benchmark::State& state) {
   const Packing& p = pick(int(state.range(0)));
@@ -54,6 +67,7 @@ void BM_Contacts(benchmark::State& state) {
   for (auto _ : state) pairs = find_contacts(p, {1e-2}).pairs.size();
   set_counters(state, p);
   state.counters["pairs"] = double(pairs);
+  state.counters["pairs_per_particle"] = 2.0 * double(pairs) / double(p.size());
   state.SetLabel(label(int(state.range(0))));
 }
 
@@ -75,36 +89,74 @@ void BM_Laguerre(benchmark::State& state) {
 }
 
 void BM_AllMetrics(benchmark::State& state) {
-  const Packing& p = pick(int(state.range(0)));
+  const int which = int(state.range(0));
+  const Packing& p = packing(which, int(state.range(1)));
   MetricsOptions o;
-  // Ellipsoids: set-Voronoi is reported separately (metrics_accuracy), per surface point.
-  o.compute_voronoi = state.range(0) == 0;
-  for (auto _ : state) benchmark::DoNotOptimize(compute_metrics(p, o).coordination.mean);
+  // Non-spheres: set-Voronoi is reported separately (BM_SetVoronoiCost, per surface point).
+  o.compute_voronoi = which == 0;
+  double z = 0.0, phi = 0.0;
+  for (auto _ : state) {
+    const PackingMetrics m = compute_metrics(p, o);
+    z = m.coordination.mean;
+    phi = m.packing_fraction.packing_fraction;
+  }
   set_counters(state, p);
-  state.SetLabel(std::string(label(int(state.range(0)))) + (o.compute_voronoi ? " incl. Laguerre" : " no Voronoi"));
+  state.counters["z"] = z;
+  state.counters["phi"] = phi;
+  state.SetLabel(label(which) + (o.compute_voronoi ? " incl. Laguerre" : " no Voronoi"));
 }
 
 void BM_SetVoronoiCost(benchmark::State& state) {
-  // Cost per surface point: 1000 prolates, points per particle from the argument.
-  static const Packing p = bench::jittered_shapes(PolyEllipsoid::ellipsoid(0.5, 0.25, 0.25), 10, 1.02, 0.05, 3);
+  // Cost per surface point on the dense non-sphere packings: shape from range(0), FCC cells per
+  // side from range(1) (8 -> 2048 particles, 14 -> 10 976), points per particle from range(2).
+  const int which = int(state.range(0));
+  static std::map<std::pair<int, int>, Packing> cache;
+  const auto key = std::make_pair(which, int(state.range(1)));
+  if (!cache.count(key))
+    cache.emplace(key, bench::fcc_shapes(shape_names[which], int(state.range(1)), 0.02, 1.0, unsigned(10 + which)));
+  const Packing& p = cache.at(key);
   VoronoiOptions o;
-  o.points_per_particle = int(state.range(0));
+  o.points_per_particle = int(state.range(2));
   std::size_t points = 0;
-  for (auto _ : state) points = local_packing_fraction(p, o).points;
+  double mean = 0.0;
+  for (auto _ : state) {
+    const LocalPackingFraction l = local_packing_fraction(p, o);
+    points = l.points;
+    mean = l.mean;
+  }
+  state.counters["particles"] = double(p.size());
   state.counters["points"] = double(points);
-  state.counters["points_per_particle"] = double(state.range(0));
+  state.counters["points_per_particle"] = double(state.range(2));
+  state.counters["local_phi_mean"] = mean;
   state.counters["us_per_point"] =
       benchmark::Counter(double(points) * 1e-6, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.SetLabel(label(which));
 }
 
 }  // namespace
 
-BENCHMARK(BM_PackingFractionCentral)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK(BM_Profile)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK(BM_Contacts)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK(BM_Rdf)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1);
+// Arg = packing (0 sphere, 1 prolate, 2 oblate, 3 carrot, 4 half-dome).
+BENCHMARK(BM_PackingFractionCentral)->DenseRange(0, 4)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Profile)->DenseRange(0, 4)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Contacts)->DenseRange(0, 4)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Rdf)->DenseRange(0, 4)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_Laguerre)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK(BM_AllMetrics)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK(BM_SetVoronoiCost)->Arg(100)->Arg(400)->Unit(benchmark::kMillisecond)->Iterations(1);
+// Args = packing, size (0: 97 556 particles, 1: 10 976).
+BENCHMARK(BM_AllMetrics)
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {0}})
+    ->Args({1, 1})
+    ->Args({3, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+// Args = shape, FCC cells per side, points per particle.
+BENCHMARK(BM_SetVoronoiCost)
+    ->Args({1, 8, 100})
+    ->Args({1, 8, 400})
+    ->Args({3, 8, 100})
+    ->Args({3, 8, 400})
+    ->Args({4, 8, 100})
+    ->Args({1, 14, 100})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 BENCHMARK_MAIN();

@@ -19,7 +19,9 @@ struct StudyArgs {
   long long count = -1;
   long long seed = -1;
   int threads = -1;
+  double dem_max_time = -1.0;
   bool no_render = false;
+  bool reanalyze = false;
 };
 
 std::vector<std::string> split_list(const std::string& text) {
@@ -55,8 +57,12 @@ void run(const StudyArgs& a) {
   }
   if (a.seed >= 0) config.seed = static_cast<std::uint64_t>(a.seed);
   if (a.threads >= 0) config.threads = a.threads;
+  if (a.dem_max_time >= 0.0) {
+    if (!(a.dem_max_time > 0.0)) throw UsageError("--dem-max-time: expected a time > 0 s");
+    config.dem_max_time = a.dem_max_time;
+  }
   if (a.no_render) config.render = false;
-  const auto results = study::run_study(config, a.output);
+  const auto results = a.reanalyze ? study::reanalyze_study(config, a.output) : study::run_study(config, a.output);
   std::printf("study: %zu shapes written to %s (report.html, metrics.json, summary.csv)\n", results.size(),
               a.output.c_str());
 }
@@ -77,7 +83,12 @@ void register_study_command(CLI::App& app) {
   cmd->add_option("--count", args->count, "Particles per shape; overrides the scene");
   cmd->add_option("--seed", args->seed, "Seed of sizes, positions and orientations; overrides the scene");
   cmd->add_option("--threads", args->threads, "OpenMP threads (0 = all); overrides the scene");
+  cmd->add_option("--dem-max-time", args->dem_max_time,
+                  "Cap on the simulated time of each DEM deposition, s; overrides the scene's dem.max_time");
   cmd->add_flag("--no-render", args->no_render, "Skip the PNG images of the packings");
+  cmd->add_flag("--reanalyze", args->reanalyze,
+                "Do not pack: recompute the metrics and the report from the packings an earlier study (same scene) "
+                "left in the output directory; generator times are the recorded ones");
   cmd->callback([args] { run(*args); });
 }
 

@@ -6,8 +6,10 @@
 #include "grainpack/geometry/json_config.hpp"
 #include "grainpack/geometry/packing_io.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <iostream>
 
 namespace grainpack::study {
@@ -18,9 +20,15 @@ namespace {
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
+// Process CPU time (all threads) since c0, s: on a shared machine wall time alone overstates cost.
+double cpu_seconds_since(std::clock_t c0) { return double(std::clock() - c0) / CLOCKS_PER_SEC; }
 
 McMassSplit parse_mass_split(const std::string& s) {
   return s == "centre-of-mass" ? McMassSplit::centre_of_mass : McMassSplit::spec;
+}
+const char* mass_split_name(McMassSplit v) { return v == McMassSplit::centre_of_mass ? "centre-of-mass" : "spec"; }
+const char* rotation_name(McRotation v) {
+  return v == McRotation::normalised ? "normalised" : v == McRotation::none ? "none" : "as-written";
 }
 McCombine parse_combine(const std::string& s) { return s == "average" ? McCombine::average : McCombine::sum; }
 McRotation parse_rotation(const std::string& s) {
@@ -57,14 +65,32 @@ std::vector<ContactForceRecord> contact_forces(const std::vector<ContactRecord>&
 }
 
 
+// Rattler rule per generator. MC packings are frictionless: a grain needs d + 1 = 4 contacts to be
+// held (isostatic counting, ALGORITHMS §6.1). DEM beds are frictional: grains rest stably on 2-3
+// contacts inside their friction cones (18 % of the central region of a 2000-sphere bed have 3),
+// and the recursive d + 1 rule peels the whole bed away (its contact network has no 4-core), which
+// would report Z without rattlers = 0. For DEM the rule is < 2 contacts (walls count): a grain with
+// one contact or none transmits no force between neighbours.
+constexpr int frictional_min_contacts = 2;
+
 void compute_run_metrics(GeneratorRun& run, const StudyConfig& config) {
   const auto t0 = std::chrono::steady_clock::now();
-  run.metrics = compute_metrics(run.packing, config.metrics, run.forces.empty() ? nullptr : &run.forces);
+  MetricsOptions options = config.metrics;
+  if (run.generator == "dem")
+    options.min_contacts_rattler = std::min(options.min_contacts_rattler, frictional_min_contacts);
+  run.metrics = compute_metrics(run.packing, options, run.forces.empty() ? nullptr : &run.forces);
   run.metrics_json = to_json(run.metrics, run.packing);
   run.metrics_seconds = seconds_since(t0);
 }
 
 }  // namespace
+
+McOptions default_study_mc() {
+  McOptions mc;
+  mc.mass_split = McMassSplit::centre_of_mass;
+  mc.rotation = McRotation::normalised;
+  return mc;
+}
 
 StudyConfig read_study_config(const fs::path& file) {
   const nlohmann::json doc = read_json_file(file);
@@ -108,9 +134,11 @@ StudyConfig read_study_config(const fs::path& file) {
     c.mc.growth_rate = mc->number("growth_rate", c.mc.growth_rate, 1e-6, 10.0);
     c.mc.boundary = mc->string("boundary", "periodic", {"periodic", "container"}) == "container" ? McBoundary::container
                                                                                                : McBoundary::periodic;
-    c.mc.mass_split = parse_mass_split(mc->string("mass_split", "spec", {"spec", "centre-of-mass"}));
+    c.mc.mass_split =
+        parse_mass_split(mc->string("mass_split", mass_split_name(c.mc.mass_split), {"spec", "centre-of-mass"}));
     c.mc.combine = parse_combine(mc->string("combine", "sum", {"sum", "average"}));
-    c.mc.rotation = parse_rotation(mc->string("rotation", "as-written", {"as-written", "normalised", "none"}));
+    c.mc.rotation =
+        parse_rotation(mc->string("rotation", rotation_name(c.mc.rotation), {"as-written", "normalised", "none"}));
     mc->finish();
   }
   if (auto dem = scene.optional_object("dem")) {
@@ -167,6 +195,47 @@ nlohmann::json study_config_to_json(const StudyConfig& c) {
   return j;
 }
 
+std::vector<ShapeStudy> reanalyze_study(const StudyConfig& config, const fs::path& output) {
+  const auto t_start = std::chrono::steady_clock::now();
+  std::vector<ShapeStudy> results;
+  double generator_seconds = 0.0;
+  for (std::size_t k = 0; k < config.shapes.size(); ++k) {
+    ShapeStudy s;
+    const AssemblySpec spec = assembly_spec(config, config.shapes[k]);
+    s.shape = spec.shape_name == "custom" ? "custom" + std::to_string(k + 1) : spec.shape_name;
+    const fs::path dir = output / s.shape;
+    for (const char* stage : {"assembly", "mc", "dem"})
+      if (!fs::exists(dir / stage / "packing.csv"))
+        throw std::runtime_error((dir / stage / "packing.csv").string() +
+                                 ": missing (reanalysis needs the packings of an earlier study in this directory)");
+    std::fprintf(stderr, "[study] %s (%zu/%zu): re-analysing %s\n", s.shape.c_str(), k + 1, config.shapes.size(),
+                 dir.string().c_str());
+    s.assembly = read_packing(dir / "assembly");
+    for (GeneratorRun* run : {&s.mc, &s.dem}) {
+      run->generator = run == &s.mc ? "mc" : "dem";
+      nlohmann::json meta;
+      run->packing = read_packing(dir / run->generator, &meta);
+      run->run = meta.value("result", nlohmann::json::object());
+      run->run["reanalysed"] = true;
+      run->seconds = run->run.value("seconds", 0.0);
+      generator_seconds += run->seconds;
+    }
+    if (fs::exists(dir / "dem" / "contacts.csv")) s.dem.forces = read_contact_forces_csv(dir / "dem" / "contacts.csv");
+    compute_run_metrics(s.mc, config);
+    compute_run_metrics(s.dem, config);
+    write_file_atomically(dir / "mc" / "metrics.json", s.mc.metrics_json.dump(1) + "\n");
+    write_file_atomically(dir / "dem" / "metrics.json", s.dem.metrics_json.dump(1) + "\n");
+    std::fprintf(stderr, "[study] %s metrics: phi mc %.4f dem %.4f, Z mc %.2f dem %.2f (%.1f + %.1f s)\n",
+                 s.shape.c_str(), s.mc.metrics.packing_fraction.packing_fraction,
+                 s.dem.metrics.packing_fraction.packing_fraction, s.mc.metrics.coordination.mean,
+                 s.dem.metrics.coordination.mean, s.mc.metrics_seconds, s.dem.metrics_seconds);
+    results.push_back(std::move(s));
+  }
+  // The total is what the run would have taken: the recorded generator times plus today's metrics.
+  write_report(config, results, output, generator_seconds + seconds_since(t_start));
+  return results;
+}
+
 std::vector<ShapeStudy> run_study(const StudyConfig& config, const fs::path& output) {
   const auto t_start = std::chrono::steady_clock::now();
   fs::create_directories(output);
@@ -196,12 +265,15 @@ std::vector<ShapeStudy> run_study(const StudyConfig& config, const fs::path& out
     };
     s.mc.generator = "mc";
     auto t0 = std::chrono::steady_clock::now();
+    std::clock_t c0 = std::clock();
     const McResult mr = pack_mc(s.assembly, mc, s.mc.packing);
     s.mc.seconds = seconds_since(t0);
+    const double mc_cpu = cpu_seconds_since(c0);
     s.mc.run = {{"converged", mr.converged},      {"stop_reason", mr.stop_reason},
                 {"sweeps", mr.sweeps},            {"growths", mr.growths},
                 {"phi", mr.phi},                  {"mean_relative_overlap", mr.mean_overlap},
-                {"max_relative_overlap", mr.max_overlap}, {"seconds", s.mc.seconds}};
+                {"max_relative_overlap", mr.max_overlap}, {"seconds", s.mc.seconds},
+                {"cpu_seconds", mc_cpu}};
     if (!mr.converged)
       std::fprintf(stderr, "[study] %s mc: WARNING not converged (%s); the partial state is analysed\n",
                    s.shape.c_str(), mr.stop_reason.c_str());
@@ -220,6 +292,7 @@ std::vector<ShapeStudy> run_study(const StudyConfig& config, const fs::path& out
     const Packing column = place_in_column(s.assembly, scene, boundary, config.seed);
     s.dem.generator = "dem";
     t0 = std::chrono::steady_clock::now();
+    c0 = std::clock();
     auto last = t0;
     const DepositionResult dr = run_deposition(scene, column, boundary, [&](const DemProgress& p) {
       if (seconds_since(last) < 5.0) return;
@@ -228,6 +301,7 @@ std::vector<ShapeStudy> run_study(const StudyConfig& config, const fs::path& out
                    p.time, p.steps_per_second, p.kinetic_energy, p.moving, p.particles);
     });
     s.dem.seconds = seconds_since(t0);
+    const double dem_cpu = cpu_seconds_since(c0);
     s.dem.packing = dr.packing;
     s.dem.forces = contact_forces(dr.contacts);
     s.dem.run = {{"settled", dr.settled},
@@ -240,7 +314,8 @@ std::vector<ShapeStudy> run_study(const StudyConfig& config, const fs::path& out
                  {"max_overlap_ratio", dr.max_overlap_ratio},
                  {"energy_dissipated", dr.energy.dissipated()},
                  {"energy_balance_error", dr.energy.balance_error()},
-                 {"seconds", s.dem.seconds}};
+                 {"seconds", s.dem.seconds},
+                 {"cpu_seconds", dem_cpu}};
     if (!dr.settled)
       std::fprintf(stderr, "[study] %s dem: WARNING not at rest after %.1f s simulated; the last state is analysed\n",
                    s.shape.c_str(), dr.simulated_time);

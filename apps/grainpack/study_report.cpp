@@ -121,6 +121,20 @@ double rattler_fraction(const GeneratorRun& r) {
   return n ? static_cast<double>(r.metrics.coordination.rattlers) / static_cast<double>(n) : NAN;
 }
 
+// "1234 of 2000 (band 2 d)": how many centroids the statistics rest on, and the band used.
+std::string region_cell(const PackingMetrics& m) {
+  std::string cell = std::to_string(m.particles_in_region) + " of " + std::to_string(m.particles);
+  if (m.wall_band > 0.0 || m.particles_in_default_region != m.particles_in_region)
+    cell += " (band " + fmt(m.mean_diameter > 0.0 ? m.wall_band / m.mean_diameter : 0.0, 3) + " d" +
+            (m.particles_in_default_region != m.particles_in_region
+                 ? "; 2 d would keep " + std::to_string(m.particles_in_default_region)
+                 : std::string()) +
+            ")";
+  else
+    cell += " (whole box)";
+  return cell;
+}
+
 void write_figures(const StudyConfig& config, const std::vector<ShapeStudy>& shapes, const fs::path& figures) {
   fs::create_directories(figures);
   // Size distribution of the (shared) assembly against Eq. 8.
@@ -260,7 +274,8 @@ std::string summary_csv(const std::vector<ShapeStudy>& shapes) {
   std::ostringstream out;
   out << "shape,generator,particles,particles_in_region,phi_region,phi_domain,z_mean,z_without_rattlers,"
          "rattler_fraction,contact_anisotropy,orientation_anisotropy,local_phi_mean,local_phi_std,local_phi_global,"
-         "chains,fraction_in_chains,mean_chain_length,generator_seconds,metrics_seconds\n";
+         "chains,fraction_in_chains,mean_chain_length,generator_seconds,metrics_seconds,wall_band_diameters,"
+         "particles_in_default_region\n";
   out.precision(10);
   for (const auto& s : shapes) {
     for (const GeneratorRun* r : {&s.mc, &s.dem}) {
@@ -279,7 +294,9 @@ std::string summary_csv(const std::vector<ShapeStudy>& shapes) {
             << m.force_chains->mean_chain_length << ',';
       else
         out << ",,,";
-      out << r->seconds << ',' << r->metrics_seconds << '\n';
+      out << r->seconds << ',' << r->metrics_seconds << ','
+          << (m.mean_diameter > 0.0 ? m.wall_band / m.mean_diameter : 0.0) << ',' << m.particles_in_default_region
+          << '\n';
     }
   }
   return out.str();
@@ -298,11 +315,14 @@ std::string html_report(const StudyConfig& config, const std::vector<ShapeStudy>
     << ", major semi-length = r, seed " << config.seed
     << ") packed by the extended Monte Carlo model (He et al. 1999 with rotations; Φ<sub>0</sub> = " << fmt(config.mc.phi0)
     << ", tolerance " << fmt(config.mc.tolerance, 2) << " on the mean relative overlap, " << to_string(config.mc.boundary)
-    << " boundary) and by DEM gravitational deposition (Hertz–Mindlin with Coulomb friction, open-top container). "
+    << " boundary, mass split " << to_string(config.mc.mass_split) << ", rotation " << to_string(config.mc.rotation)
+    << ", " << to_string(config.mc.combine) << " of pair moves) and by DEM gravitational deposition (Hertz–Mindlin with Coulomb friction, open-top container). "
        "Configuration: "
     << html_escape(config.source) << ". Total wall time " << fmt(total_seconds, 3) << " s.</p>\n";
   h << "<p class=\"note\">Statistics are taken over the particles whose centroid lies in the measurement region "
-       "(the central region: a band next to walls and the bed top removed; the whole box for periodic packings). "
+       "(the central region: a band of 2 mean diameters d next to walls and the bed top removed, narrowed in steps "
+       "of d/4 when that would leave fewer than 50 particles, which then includes wall-ordered layers and biases φ "
+       "low; the whole box for periodic packings). The column \"region particles\" gives the count and the band. "
        "Contacts use the true signed distance of the contact module with a relative gap tolerance of "
     << fmt(config.metrics.gap_tolerance, 2)
     << " (gap / (R<sub>i</sub>+R<sub>j</sub>), R the volume-equivalent radius); MC packings end with tiny residual "
@@ -310,7 +330,7 @@ std::string html_report(const StudyConfig& config, const std::vector<ShapeStudy>
        "in <code>metrics.json</code> and <code>summary.csv</code>.</p>\n";
 
   h << "<h2>Summary</h2>\n<table><tr><th>shape</th><th>generator</th><th>φ (region)</th><th>φ (domain)</th>"
-       "<th>Z</th><th>Z w/o rattlers</th><th>rattlers</th><th>contact anisotropy a</th>"
+       "<th>region particles (wall band)</th><th>Z</th><th>Z w/o rattlers</th><th>rattlers</th><th>contact anisotropy a</th>"
        "<th>orientation anisotropy</th><th>local φ mean ± std</th><th>force chains (fraction of particles)</th>"
        "<th>generator time (s)</th><th>run</th></tr>\n";
   for (const auto& s : shapes) {
@@ -318,7 +338,7 @@ std::string html_report(const StudyConfig& config, const std::vector<ShapeStudy>
       const auto& m = r->metrics;
       h << "<tr><td>" << s.shape << "</td><td>" << (r == &s.mc ? "Monte Carlo" : "DEM") << "</td><td>"
         << fmt(m.packing_fraction.packing_fraction) << "</td><td>" << fmt(m.packing_fraction_domain.packing_fraction)
-        << "</td><td>" << fmt(m.coordination.mean, 3) << "</td><td>" << fmt(m.coordination.mean_without_rattlers, 3)
+        << "</td><td>" << region_cell(m) << "</td><td>" << fmt(m.coordination.mean, 3) << "</td><td>" << fmt(m.coordination.mean_without_rattlers, 3)
         << "</td><td>" << fmt(100.0 * rattler_fraction(*r), 3) << " %</td><td>" << fmt(m.contact_fabric.anisotropy, 3)
         << "</td><td>" << fmt(m.orientation_fabric.anisotropy, 3) << "</td><td>" << fmt(local_phi_mean(*r), 3)
         << " ± " << fmt(local_phi_std(*r), 2) << "</td><td>";

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace grainpack {
@@ -62,20 +63,50 @@ PackingMetrics compute_metrics(const Packing& packing, const MetricsOptions& opt
   for (const auto& s : packing.shapes) mean_d += 2.0 * s.equivalent_radius() / double(n);
 
   // --- region -------------------------------------------------------------------------------
+  m.mean_diameter = mean_d;
+  const auto count_in = [&](const Region& r) {
+    std::size_t c = 0;
+    for (std::size_t i = 0; i < n; ++i) c += r.contains(packing.world_centroid(i));
+    return c;
+  };
   if (options.region) {
     m.region = *options.region;
     m.region.validate();
+  } else if (options.wall_band >= 0.0) {
+    m.wall_band = options.wall_band;
+    m.region = central_region(packing, m.wall_band);
   } else {
     const bool walls = packing.domain.kind == Domain::Kind::box_container ||
                        packing.domain.kind == Domain::Kind::cylinder_container;
-    m.wall_band = options.wall_band >= 0.0 ? options.wall_band : (walls ? 2.0 * mean_d : 0.0);
-    try {
-      m.region = central_region(packing, m.wall_band);
-    } catch (const std::invalid_argument&) {
-      if (options.wall_band >= 0.0) throw;
-      m.notes.push_back("the default wall band of 2 mean diameters leaves no central region; band set to 0");
-      m.wall_band = 0.0;
-      m.region = central_region(packing, 0.0);
+    const double band0 = walls ? 2.0 * mean_d : 0.0;
+    const std::size_t wanted = std::min(options.min_region_particles, n);
+    // Widest band in steps of band0 / 8 that leaves a region holding `wanted` centroids; the band
+    // 0 (the whole bed) always qualifies, since every centroid lies inside its own bed.
+    constexpr int steps = 8;
+    for (int k = steps; k >= 0; --k) {
+      const double band = band0 * k / steps;
+      Region r;
+      try {
+        r = central_region(packing, band);
+      } catch (const std::invalid_argument&) {
+        continue;  // the band leaves nothing: narrower
+      }
+      const std::size_t c = count_in(r);
+      if (k == steps) m.particles_in_default_region = c;
+      if (c >= wanted || k == 0) {
+        m.wall_band = band;
+        m.region = r;
+        break;
+      }
+    }
+    if (walls && m.wall_band < band0) {
+      char note[400];
+      std::snprintf(note, sizeof note,
+                    "the default wall band of 2 mean diameters leaves %zu particles in the central region "
+                    "(fewer than %zu); band narrowed to %.3g mean diameters (%zu particles): the region includes "
+                    "wall- and surface-ordered layers, whose lower packing fraction biases phi low",
+                    m.particles_in_default_region, wanted, m.wall_band / mean_d, count_in(m.region));
+      m.notes.emplace_back(note);
     }
   }
   std::vector<bool> mask(n);
@@ -180,7 +211,10 @@ nlohmann::json to_json(const PackingMetrics& m, const Packing& packing) {
   j["particles"] = m.particles;
   j["region"] = region_to_json(m.region);
   j["wall_band"] = m.wall_band;
+  j["mean_diameter"] = m.mean_diameter;
+  j["wall_band_diameters"] = m.mean_diameter > 0.0 ? m.wall_band / m.mean_diameter : 0.0;
   j["particles_in_region"] = m.particles_in_region;
+  j["particles_in_default_region"] = m.particles_in_default_region;
   j["notes"] = m.notes;
 
   j["packing_fraction"] = m.packing_fraction.packing_fraction;

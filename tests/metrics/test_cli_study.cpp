@@ -56,6 +56,35 @@ TEST(CliStudy, SphereStudyWritesTheReportWithPlausibleNumbers) {
   int rows = 0;
   while (std::getline(a, line)) ++rows;
   EXPECT_EQ(rows, 1 + 2) << "header + mc + dem";
+
+  // The DEM measurement region of a 150-grain bed: the default band of 2 mean diameters keeps too
+  // few grains, so it is narrowed until at least 50 remain, and the report says so.
+  const auto& dem_metrics = sphere.at("dem").at("metrics");
+  EXPECT_GE(dem_metrics.at("particles_in_region").get<std::size_t>(), 50u);
+  EXPECT_LE(dem_metrics.at("wall_band_diameters").get<double>(), 2.0);
+  // A frictional bed keeps a load-bearing network under its rattler rule (< 2 contacts).
+  EXPECT_GT(dem_metrics.at("coordination_number").at("mean_without_rattlers").get<double>(), 3.0);
+
+  // --reanalyze recomputes the metrics from the packings on disk: the same packings give the same
+  // numbers (the metrics are deterministic for a given thread count), and the run facts are kept.
+  const auto again = run_cli("study --shapes sphere --count 150 --seed 3 --reanalyze --output '" +
+                                 (dir / "out").string() + "'",
+                             dir);
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  std::ifstream in2(dir / "out" / "metrics.json");
+  const nlohmann::json m2 = nlohmann::json::parse(in2);
+  const auto& sphere2 = m2.at("shapes").at("sphere");
+  // packing.csv holds 17 significant digits (exact round trip); 4 ulp allow for a renormalised quaternion.
+  EXPECT_DOUBLE_EQ(sphere2.at("mc").at("metrics").at("packing_fraction").get<double>(), phi_mc);
+  EXPECT_EQ(sphere2.at("dem").at("metrics").at("coordination_number").at("mean").get<double>(),
+            sphere.at("dem").at("metrics").at("coordination_number").at("mean").get<double>());
+  EXPECT_TRUE(sphere2.at("dem").at("run").at("reanalysed").get<bool>());
+  EXPECT_EQ(sphere2.at("dem").at("run").at("steps"), sphere.at("dem").at("run").at("steps"));
+
+  // Reanalysing a directory without a study in it names the missing packing and exits 1.
+  const auto missing = run_cli("study --shapes sphere --reanalyze --output '" + (dir / "empty").string() + "'", dir);
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.err.find("packing.csv"), std::string::npos) << missing.err;
 }
 
 TEST(CliStudy, BadSceneKeyAndBadShapeExitWithTwoNamingTheProblem) {

@@ -32,8 +32,14 @@ struct MetricsOptions {
   /// Measurement region; default central_region(packing, wall_band).
   std::optional<Region> region;
   /// Width of the band removed next to walls and the bed top, m. < 0 picks 2 mean volume-equivalent
-  /// diameters (falls back to 0 with a note when that leaves nothing).
+  /// diameters, narrowed (with a note) when that leaves fewer than min_region_particles centroids.
   double wall_band = -1.0;
+  /// With the default wall band only: the smallest number of centroids the measurement region must
+  /// hold (capped at the particle count). A small bed (200 grains in a container) keeps only ~10
+  /// particles 2 diameters away from every wall and the bed top, too few for a mean Z, a fabric or
+  /// a local-phi distribution; the band is then narrowed in steps of 1/8 of the default down to 0
+  /// (the whole bed) until the region holds this many, and a note states the wall effect.
+  std::size_t min_region_particles = 50;
   /// Relative gap tolerance of the headline coordination number and the contact fabric.
   double gap_tolerance = 1e-3;
   std::vector<double> gap_tolerances = default_gap_tolerances();
@@ -54,8 +60,12 @@ struct MetricsOptions {
 struct PackingMetrics {
   std::size_t particles = 0;
   Region region;
-  double wall_band = 0.0;
+  double wall_band = 0.0;            ///< band used, m
+  double mean_diameter = 0.0;        ///< mean volume-equivalent diameter, m
   std::size_t particles_in_region = 0;
+  /// Centroids the default band (2 mean diameters) would have kept; equals particles_in_region
+  /// unless the band was narrowed or a region was given (then 0).
+  std::size_t particles_in_default_region = 0;
   std::vector<std::string> notes;  ///< decisions taken (fallbacks), for the report
   int min_contacts_rattler = 4;
 
