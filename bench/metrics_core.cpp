@@ -17,9 +17,11 @@ using namespace grainpack;
 namespace {
 
 // The packings: 0 = spheres, 1-4 = prolate, oblate, carrot, half-dome. Each is 29^3 FCC cells
-// = 97 556 particles (closest to 1e5 with FCC), radii shrunk by up to 2 %, centres jittered in the
-// freed room; the non-spheres are the stretched FCC of bench::fcc_shapes (dense: phi 0.52-0.70,
-// ~12 near neighbours each, so the narrow phase runs on every FCC neighbour pair).
+// = 97 556 particles (closest to 1e5 with FCC), centres jittered in the room freed by shrinking.
+// Spheres: radii shrunk by up to 2 % (gaps up to ~2 %: few contacts at the 1e-3 tolerance, ~12
+// candidates each). Non-spheres: the stretched FCC of bench::fcc_shapes shrunk by up to 0.2 %, so
+// most FCC neighbours are within the 1e-3 contact tolerance (Z ~ 6-12 as in a dense packing; phi
+// 0.52-0.74) and the narrow phase runs on every neighbour pair.
 // `size` 1 is the 10^4 version (14^3 cells = 10 976 particles).
 constexpr const char* shape_names[] = {"sphere", "prolate", "oblate", "carrot", "half-dome"};
 
@@ -29,7 +31,7 @@ const Packing& packing(int which, int size = 0) {
   if (it == cache.end()) {
     const int n = size == 0 ? 29 : 14;
     Packing p = which == 0 ? bench::fcc_spheres(n, 0.02, 1.0, 1)
-                           : bench::fcc_shapes(shape_names[which], n, 0.02, 1.0, unsigned(1 + which));
+                           : bench::fcc_shapes(shape_names[which], n, 0.002, 1.0, unsigned(1 + which));
     it = cache.emplace(std::make_pair(which, size), std::move(p)).first;
   }
   return it->second;
@@ -113,7 +115,7 @@ void BM_SetVoronoiCost(benchmark::State& state) {
   static std::map<std::pair<int, int>, Packing> cache;
   const auto key = std::make_pair(which, int(state.range(1)));
   if (!cache.count(key))
-    cache.emplace(key, bench::fcc_shapes(shape_names[which], int(state.range(1)), 0.02, 1.0, unsigned(10 + which)));
+    cache.emplace(key, bench::fcc_shapes(shape_names[which], int(state.range(1)), 0.002, 1.0, unsigned(10 + which)));
   const Packing& p = cache.at(key);
   VoronoiOptions o;
   o.points_per_particle = int(state.range(2));

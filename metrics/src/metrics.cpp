@@ -4,7 +4,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace grainpack {
 namespace {
@@ -146,25 +149,41 @@ PackingMetrics compute_metrics(const Packing& packing, const MetricsOptions& opt
   rn.normalise_by_radii = true;
   if (!ro.region) ro.region = whole;
   if (!rn.region) rn.region = whole;
-  try {
-    m.rdf = radial_distribution(packing, ro);
-    m.rdf_normalised = radial_distribution(packing, rn);
-  } catch (const std::invalid_argument& e) {
-    // Thin beds: retry with a range of 2 mean diameters before giving up.
-    m.notes.push_back(std::string(e.what()) + "; retried with r_max = 2 mean diameters");
-    ro.r_max = 2.0 * mean_d;
-    rn.r_max = 2.0;
-    try {
-      m.rdf = radial_distribution(packing, ro);
-      m.rdf_normalised = radial_distribution(packing, rn);
-    } catch (const std::invalid_argument& again) {
-      // A bed a few particles thick has no particle far enough from every wall to be a reference:
-      // report no g(r) rather than failing every other metric.
-      m.notes.push_back(std::string(again.what()) + "; g(r) not computed (the packing is too thin)");
-      m.rdf = Rdf{};
-      m.rdf_normalised = Rdf{};
-    }
+  // Thin beds (a few diameters deep) hold no particle whose whole shell of the default range lies
+  // inside the bed. Each g(r) then falls back to shorter ranges on its own: the plain one to 2 and
+  // 1.5 mean diameters, the normalised one (whose cut-off is x_max times the largest pair sum) to 2,
+  // 1.5 and finally the widest range that fits the bed, if that still holds the contact peak at 1.
+  double thickness = std::numeric_limits<double>::infinity();
+  {
+    const Region box = whole.bounding_box();
+    for (int a = 0; a < 3; ++a)
+      if (!packing.domain.is_periodic(a)) thickness = std::min(thickness, box.upper[a] - box.lower[a]);
   }
+  double r_big = 0.0;
+  for (const auto& s : packing.shapes) r_big = std::max(r_big, s.equivalent_radius());
+  const auto with_fallback = [&](RdfOptions o, std::vector<double> ranges, const char* name) -> Rdf {
+    ranges.insert(ranges.begin(), o.r_max);
+    std::string first_error;
+    for (std::size_t k = 0; k < ranges.size(); ++k) {
+      o.r_max = ranges[k];
+      try {
+        Rdf r = radial_distribution(packing, o);
+        if (k > 0)
+          m.notes.push_back(std::string(name) + ": " + first_error + "; computed with r_max = " +
+                            std::to_string(r.r_max) + (o.normalise_by_radii ? " (units of R_i + R_j)" : " m"));
+        return r;
+      } catch (const std::invalid_argument& e) {
+        if (first_error.empty()) first_error = e.what();
+      }
+    }
+    m.notes.push_back(std::string(name) + ": " + first_error + "; not computed (the packing is too thin)");
+    return Rdf{};
+  };
+  std::vector<double> normalised_ranges = {2.0, 1.5};
+  const double x_fit = 0.95 * thickness / (4.0 * std::max(r_big, 1e-300));  // 2 cut-offs across the bed
+  if (std::isfinite(x_fit) && x_fit >= 1.05 && x_fit < 1.5) normalised_ranges.push_back(x_fit);
+  m.rdf = with_fallback(ro, {2.0 * mean_d, 1.5 * mean_d}, "g(r)");
+  m.rdf_normalised = with_fallback(rn, normalised_ranges, "g(r / (R_i + R_j))");
   m.seconds["rdf"] = since(t0);
 
   // --- fabric ---------------------------------------------------------------------------------
