@@ -195,8 +195,29 @@ nlohmann::json study_config_to_json(const StudyConfig& c) {
   return j;
 }
 
-std::vector<ShapeStudy> reanalyze_study(const StudyConfig& config, const fs::path& output) {
+std::vector<ShapeStudy> reanalyze_study(const StudyConfig& requested, const fs::path& output) {
   const auto t_start = std::chrono::steady_clock::now();
+  // The generators' settings are those the packings were made with (the earlier metrics.json),
+  // so the report describes them correctly; the metrics settings are the requested ones.
+  StudyConfig config = requested;
+  if (fs::exists(output / "metrics.json")) {
+    const nlohmann::json old = read_json_file(output / "metrics.json");
+    const nlohmann::json mc = old.value("config", nlohmann::json::object()).value("mc", nlohmann::json::object());
+    const auto name = [&](const char* key) {
+      std::string v = mc.value(key, std::string());
+      std::replace(v.begin(), v.end(), '_', '-');
+      return v;
+    };
+    if (mc.contains("mass_split")) config.mc.mass_split = parse_mass_split(name("mass_split"));
+    if (mc.contains("rotation")) config.mc.rotation = parse_rotation(name("rotation"));
+    if (mc.contains("combine")) config.mc.combine = parse_combine(name("combine"));
+    config.mc.phi0 = mc.value("phi0", config.mc.phi0);
+    config.mc.tolerance = mc.value("tolerance", config.mc.tolerance);
+    if (mc.contains("boundary"))
+      config.mc.boundary = name("boundary") == "container" ? McBoundary::container : McBoundary::periodic;
+    const nlohmann::json dem = old.value("config", nlohmann::json::object()).value("dem", nlohmann::json::object());
+    if (dem.contains("max_time")) config.dem_max_time = dem["max_time"].get<double>();
+  }
   std::vector<ShapeStudy> results;
   double generator_seconds = 0.0;
   for (std::size_t k = 0; k < config.shapes.size(); ++k) {
