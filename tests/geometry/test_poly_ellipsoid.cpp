@@ -14,6 +14,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -368,6 +369,86 @@ TEST(PolyEllipsoidBounds, BoundingRadiusAboutCentroidIsTightAndNeverTooSmall) {
   }
   // Carrot: the farthest point from the centroid (0.225 r, 0, 0) is the long tip, 0.775 r.
   EXPECT_NEAR(grainpack::make_preset_shape("carrot", 2.0).bounding_radius_about_centroid(), 2.0 * 0.775, 1e-11);
+}
+
+// Farthest surface point from the centroid by brute force, independent of the closed form: per
+// octant a 96 x 96 grid of the octant's ellipsoid x = (alpha_k u_k) over the unit-sphere octant in
+// (theta, phi), then a compass search from the best grid point in the direction p (u = p / |p|,
+// p_k >= 0 in the octant's sense; steps +-h e_k, h halved down to 1e-14), which has no pole, so
+// tips, seams and points beside them are reached. Every value is |x - c| of a true surface point:
+// the result is a lower bound of the exact maximum.
+double brute_force_farthest(const PolyEllipsoid& s) {
+  const Eigen::Vector3d c = s.centroid();
+  double best = 0.0;
+  const double quarter = 0.5 * pi;
+  for (int oct = 0; oct < 8; ++oct) {
+    const Eigen::Vector3d sign((oct & 1) ? -1.0 : 1.0, (oct & 2) ? -1.0 : 1.0, (oct & 4) ? -1.0 : 1.0);
+    const Eigen::Vector3d alpha(s.semi_axis(0, static_cast<int>(sign[0])), s.semi_axis(1, static_cast<int>(sign[1])),
+                                s.semi_axis(2, static_cast<int>(sign[2])));
+    auto f = [&](const Eigen::Vector3d& p) {
+      return (alpha.cwiseProduct(sign.cwiseProduct(p.normalized())) - c).norm();
+    };
+    const int n = 96;
+    Eigen::Vector3d bp = Eigen::Vector3d::UnitZ();
+    double bf = -1.0;
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; j <= n; ++j) {
+        const double th = quarter * i / n, ph = quarter * j / n;
+        const Eigen::Vector3d u(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+        const double v = f(u);
+        if (v > bf) bf = v, bp = u;
+      }
+    for (double h = 2.0 / n; h > 1e-14;) {
+      bool moved = false;
+      for (int k = 0; k < 3; ++k)
+        for (double dir : {1.0, -1.0}) {
+          Eigen::Vector3d p = bp;
+          p[k] = std::max(0.0, p[k] + dir * h);
+          if (p.squaredNorm() == 0.0) continue;
+          const double v = f(p);
+          if (v > bf) bf = v, bp = p.normalized(), moved = true;
+        }
+      if (!moved) h *= 0.5;
+    }
+    best = std::max(best, bf);
+  }
+  return best;
+}
+
+TEST(PolyEllipsoidBounds, BoundingRadiusMatchesADenseBruteForceMaximum) {
+  std::vector<SemiAxes> bodies = test_bodies();
+  bodies.push_back({1.0, 0.1, 0.1, 0.1, 0.1, 0.1});  // aspect ratio 10, one long tapered end
+  bodies.push_back({0.1, 1.0, 0.1, 0.1, 1.0, 0.1});  // aspect ratio 10 on two axes
+  std::mt19937_64 rng(31);
+  auto u01 = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  for (int k = 0; k < 60; ++k) {  // random six-axis shapes, aspect ratio up to 10
+    SemiAxes a{};
+    for (double& v : a) v = 0.1 + 0.9 * u01();
+    if (k % 5 == 0) a[2 * (k % 3) + 1] = a[2 * (k % 3)];  // one symmetric axis: seams and tips count
+    bodies.push_back(a);
+  }
+  std::vector<double> asymmetry(bodies.size(), 0.0);
+  for (int k = 0; k < 12; ++k) {  // nearly symmetric axes, |a+ - a-| from 1e-13 to 1e-6 of the size
+    SemiAxes a{};
+    for (double& v : a) v = 0.1 + 0.9 * u01();
+    const int axis = k % 3;
+    const double d = std::pow(10.0, -13.0 + 7.0 * k / 11.0) * (k % 2 ? 1.0 : -1.0);
+    a[2 * axis + 1] = a[2 * axis] * (1.0 + d);
+    bodies.push_back(a);
+    asymmetry.push_back(std::abs(a[2 * axis + 1] - a[2 * axis]));
+  }
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    const PolyEllipsoid s(bodies[i]);
+    const double r = s.bounding_radius_about_centroid();
+    const double far = brute_force_farthest(s);
+    // Never below a surface point's distance (the 2-ulp allowance is the round-off of |x - c|).
+    EXPECT_GE(r * (1.0 + 4.5e-16), far) << name_of(bodies[i]);
+    // Tight: the documented round-up is 1e-13 relative and the brute force is measured within
+    // 1e-13 of the maximum; nearly symmetric axes are evaluated for the symmetric body that
+    // contains this one, documented to cost at most 1.75 |a+ - a-| (only below 2.7e-9 of the size).
+    const double snapped = asymmetry[i] < 2.7e-9 * s.max_semi_axis() ? 1.75 * asymmetry[i] : 0.0;
+    EXPECT_LE(r - far, 3e-13 * s.max_semi_axis() + snapped) << name_of(bodies[i]);
+  }
 }
 
 TEST(PolyEllipsoidInput, DegenerateSemiAxesAreRejectedNamingTheAxis) {

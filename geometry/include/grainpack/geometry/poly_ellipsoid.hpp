@@ -111,8 +111,12 @@ class PolyEllipsoid {
   [[nodiscard]] double equivalent_radius() const { return equivalent_radius_; }
   /// Radius of a sphere about the *geometric centre* that contains the body: max semi-axis.
   [[nodiscard]] double bounding_radius() const { return max_axis_; }
-  /// Radius of a sphere about the *centroid* that contains the body (exact: max over the eight
-  /// octant ellipsoids of the farthest point from the centroid, found by a 1-D root search).
+  /// Radius of a sphere about the *centroid* that contains the body: the farthest surface point
+  /// from the centroid, conservative and tight. Exact up to a relative round-up of 1e-13 (per
+  /// stratum of the surface, a closed form or one 1-D secular root, ~1 us at construction); on an
+  /// axis whose two semi-axes differ by less than 2.7e-9 of the largest it is evaluated for the
+  /// symmetric body that contains this one, over-estimating by at most 1.75 |a_k+ - a_k-|.
+  /// Equal to max_semi_axis() for spheres and ellipsoids.
   [[nodiscard]] double bounding_radius_about_centroid() const { return centroid_bounding_radius_; }
 
   friend bool operator==(const PolyEllipsoid& a, const PolyEllipsoid& b) { return a.axes_ == b.axes_; }
