@@ -24,6 +24,7 @@ struct ValidateArgs {
   double tolerance = 1e-12;
   double libccd_tolerance = 1e-10;
   double fcl_tolerance = 1e-6;
+  std::vector<std::string> regimes;
 };
 
 void run_validate(const ValidateArgs& a) {
@@ -40,7 +41,18 @@ void run_validate(const ValidateArgs& a) {
   const ShapeArgument sa = parse_shape_argument(a.shapes[0], size_a, "--shape");
   const ShapeArgument sb = parse_shape_argument(a.shapes.size() == 2 ? a.shapes[1] : a.shapes[0], size_b, "--shape");
 
-  const auto cases = make_validation_cases(sa.shape, sb.shape, a.pairs, a.seed);
+  std::vector<ContactRegime> regimes;
+  for (const auto& name : a.regimes) {
+    ContactRegime r{};
+    if (!parse_contact_regime(name, r)) {
+      std::string valid;
+      for (ContactRegime x : all_contact_regimes()) valid += std::string(valid.empty() ? "" : ", ") + to_string(x);
+      throw UsageError("--regime: unknown regime '" + name + "', expected one of " + valid);
+    }
+    regimes.push_back(r);
+  }
+  if (regimes.empty()) regimes = all_contact_regimes();
+  const auto cases = make_validation_cases(sa.shape, sb.shape, a.pairs, a.seed, regimes);
   ValidationOptions opt;
   opt.contact.relative_tolerance = a.tolerance;
   opt.contact.libccd_relative_tolerance = a.libccd_tolerance;
@@ -56,11 +68,16 @@ void run_validate(const ValidateArgs& a) {
                     {"libccd_relative_tolerance", a.libccd_tolerance},
                     {"fcl_relative_tolerance", a.fcl_tolerance},
                     {"fcl_mesh_vertices", a.mesh_vertices}};
+    nlohmann::json names = nlohmann::json::array();
+    for (ContactRegime r : regimes) names.push_back(to_string(r));
+    j["options"]["regimes"] = names;
     std::cout << j.dump(2) << "\n";
   } else {
     std::cout << "A = " << sa.name << ", B = " << sb.name << "\n" << format_table(report);
     std::cout << "\nvs exact: only the cases whose answer the Minkowski construction guarantees; fail = status failed;"
                  " sign = opposite sign where |P_ref| > 1e-6 L; nc = not converged\n";
+    std::cout << "per regime: the same statistics over the cases of each regime (cycled through in the order of"
+                 " --regime, default all); L, sign and nc as above\n";
   }
 }
 
@@ -83,6 +100,9 @@ void register_validate_contacts_command(CLI::App& app) {
   cmd->add_option("--tolerance", args->tolerance, "analytic relative tolerance")->capture_default_str();
   cmd->add_option("--libccd-tolerance", args->libccd_tolerance, "libccd EPA/MPR tolerance, relative to L")
       ->capture_default_str();
+  cmd->add_option("--regime", args->regimes,
+                  "restrict the poses to these regimes (repeat; default all): grazing_overlap, grazing_separated, "
+                  "shallow, moderate, deep, separated, near_coincident, seam, flat_on_flat");
   cmd->add_option("--fcl-tolerance", args->fcl_tolerance, "FCL distance tolerance, relative to L (clamped >= 1e-6)")
       ->capture_default_str();
   cmd->callback([args] { run_validate(*args); });

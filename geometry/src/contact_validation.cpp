@@ -10,6 +10,7 @@
 #include <limits>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 
 namespace grainpack {
 namespace {
@@ -104,8 +105,49 @@ const char* to_string(ContactRegime r) {
     case ContactRegime::separated: return "separated";
     case ContactRegime::near_coincident: return "near_coincident";
     case ContactRegime::seam: return "seam";
+    case ContactRegime::flat_on_flat: return "flat_on_flat";
   }
   return "unknown";
+}
+
+std::vector<ContactRegime> all_contact_regimes() {
+  std::vector<ContactRegime> r;
+  for (int k = 0; k < contact_regime_count; ++k) r.push_back(static_cast<ContactRegime>(k));
+  return r;
+}
+
+bool parse_contact_regime(const std::string& name, ContactRegime& out) {
+  std::string key = name;
+  std::replace(key.begin(), key.end(), '-', '_');
+  for (ContactRegime r : all_contact_regimes())
+    if (key == to_string(r)) {
+      out = r;
+      return true;
+    }
+  return false;
+}
+
+Eigen::Vector3d flattest_direction(const PolyEllipsoid& shape) {
+  Eigen::Vector3d best_dir = Eigen::Vector3d::UnitZ();
+  double best = -1.0;
+  for (int k = 0; k < 3; ++k)
+    for (int s = 1; s >= -1; s -= 2) {
+      // At the tip s a_k^s e_k the principal radii are (a_i^+-)^2 / a_k^s over the four adjacent
+      // octants; the tip is as flat as its smallest one.
+      const double ak = shape.semi_axis(k, s);
+      double radius = std::numeric_limits<double>::infinity();
+      for (int i = 0; i < 3; ++i) {
+        if (i == k) continue;
+        const double ai = std::min(shape.semi_axis(i, 1), shape.semi_axis(i, -1));
+        radius = std::min(radius, ai * ai / ak);
+      }
+      if (radius > best * (1.0 + 1e-12)) {  // ties: the first in the order +x, -x, +y, ... wins
+        best = radius;
+        best_dir = Eigen::Vector3d::Zero();
+        best_dir[k] = s;
+      }
+    }
+  return best_dir;
 }
 
 double min_curvature_radius(const PolyEllipsoid& shape) {
@@ -136,15 +178,23 @@ ContactCase make_constructed_case(const PolyEllipsoid& a, const Pose& pose_a, co
 
 std::vector<ContactCase> make_validation_cases(const PolyEllipsoid& a, const PolyEllipsoid& b, int count,
                                                std::uint64_t seed) {
+  std::vector<ContactRegime> first_eight;
+  for (int k = 0; k < 8; ++k) first_eight.push_back(static_cast<ContactRegime>(k));
+  return make_validation_cases(a, b, count, seed, first_eight);
+}
+
+std::vector<ContactCase> make_validation_cases(const PolyEllipsoid& a, const PolyEllipsoid& b, int count,
+                                               std::uint64_t seed, const std::vector<ContactRegime>& regimes) {
+  if (regimes.empty()) throw std::invalid_argument("make_validation_cases: empty regime list");
   std::mt19937_64 rng(seed);
   const double l = std::min(a.min_semi_axis(), b.min_semi_axis());
   std::vector<ContactCase> cases;
   cases.reserve(static_cast<std::size_t>(std::max(count, 0)));
   for (int k = 0; k < count; ++k) {
-    const auto regime = static_cast<ContactRegime>(k % contact_regime_count);
+    const ContactRegime regime = regimes[static_cast<std::size_t>(k) % regimes.size()];
     const Pose pose_a(Eigen::Vector3d(uniform(rng, -l, l), uniform(rng, -l, l), uniform(rng, -l, l)),
                       random_rotation(rng));
-    const Eigen::Quaterniond qb = random_rotation(rng);
+    Eigen::Quaterniond qb = random_rotation(rng);
     Eigen::Vector3d n = random_direction(rng);
     double delta = 0.0;
     switch (regime) {
@@ -163,6 +213,22 @@ std::vector<ContactCase> make_validation_cases(const PolyEllipsoid& a, const Pol
         if (uniform01(rng) < 0.5) d[(zero + 1) % 3] = 0.0;
         n = pose_a.orientation * d.normalized();
         delta = (uniform01(rng) < 0.5 ? -1.0 : 1.0) * std::pow(10.0, uniform(rng, -8, -2)) * l;
+        break;
+      }
+      case ContactRegime::flat_on_flat: {
+        // A's flattest tip faces along n; B is turned so that its flattest tip faces -n, exactly
+        // or tilted by a small angle about a random axis normal to n, and spun about n.
+        n = pose_a.orientation * flattest_direction(a);
+        Eigen::Vector3d facing = -n;
+        if (uniform01(rng) < 0.5) {
+          const double tilt = std::pow(10.0, uniform(rng, -8, -2));
+          Eigen::Vector3d axis = random_direction(rng);
+          axis = (axis - axis.dot(n) * n).normalized();
+          facing = Eigen::AngleAxisd(tilt, axis) * facing;
+        }
+        const double spin = 6.283185307179586476925286766559 * uniform01(rng);
+        qb = Eigen::AngleAxisd(spin, facing) * Eigen::Quaterniond::FromTwoVectors(flattest_direction(b), facing);
+        delta = (uniform01(rng) < 0.5 ? -1.0 : 1.0) * std::pow(10.0, uniform(rng, -9, -2)) * l;
         break;
       }
       case ContactRegime::near_coincident: break;
@@ -206,11 +272,13 @@ ValidationReport validate_contacts(const std::vector<ContactCase>& cases, const 
   ValidationReport report;
   report.pairs = static_cast<int>(cases.size());
   report.regime_cases.assign(contact_regime_count, 0);
+  report.regime_exact_cases.assign(contact_regime_count, 0);
   if (cases.empty()) return report;
   report.shape_a = axes_text(cases.front().a);
   report.shape_b = axes_text(cases.front().b);
   for (const auto& c : cases) {
     ++report.regime_cases[static_cast<int>(c.regime)];
+    report.regime_exact_cases[static_cast<int>(c.regime)] += c.exact ? 1 : 0;
     report.exact_cases += c.exact ? 1 : 0;
   }
   std::vector<ContactMethod> methods = options.methods;
@@ -230,9 +298,12 @@ ValidationReport validate_contacts(const std::vector<ContactCase>& cases, const 
     reference[i] = engine.query(c.a, c.pose_a, c.b, c.pose_b, opt);
     analytic_us[i] = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
   }
+  std::vector<std::vector<RegimeAgreement>> per_regime(contact_regime_count);
   for (ContactMethod m : methods) {
     opt.method = m;
     Accumulator vs_analytic, vs_exact;
+    std::vector<Accumulator> regime_analytic(contact_regime_count), regime_exact(contact_regime_count);
+    std::vector<std::vector<double>> regime_us(contact_regime_count);
     std::vector<double> us(cases.size());
     if (m != ContactMethod::analytic) {
       // Warm the FCL geometry cache so that mesh construction is not timed as a query.
@@ -251,10 +322,24 @@ ValidationReport validate_contacts(const std::vector<ContactCase>& cases, const 
         us[i] = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
       }
       const ContactResult& ref = reference[i];
-      if (m != ContactMethod::analytic)
+      const auto g = static_cast<std::size_t>(c.regime);
+      regime_us[g].push_back(us[i]);
+      if (m != ContactMethod::analytic) {
         vs_analytic.add(r, ref.penetration, ref.normal, ref.witness_a, ref.witness_b, l, options.sign_resolution, i);
-      if (c.exact)
+        regime_analytic[g].add(r, ref.penetration, ref.normal, ref.witness_a, ref.witness_b, l,
+                               options.sign_resolution, i);
+      }
+      if (c.exact) {
         vs_exact.add(r, c.penetration, c.normal, c.witness_a, c.witness_b, l, options.sign_resolution, i);
+        regime_exact[g].add(r, c.penetration, c.normal, c.witness_a, c.witness_b, l, options.sign_resolution, i);
+      }
+    }
+    for (std::size_t g = 0; g < static_cast<std::size_t>(contact_regime_count); ++g) {
+      const double med_g = summarise_errors(regime_us[g]).median;
+      const auto regime = static_cast<ContactRegime>(g);
+      if (regime_analytic[g].queries > 0)
+        per_regime[g].push_back({regime, regime_analytic[g].finish(m, "analytic", med_g)});
+      if (regime_exact[g].queries > 0) per_regime[g].push_back({regime, regime_exact[g].finish(m, "exact", med_g)});
     }
     const double med = summarise_errors(us).median;
     if (m != ContactMethod::analytic) {
@@ -266,7 +351,16 @@ ValidationReport validate_contacts(const std::vector<ContactCase>& cases, const 
     }
     report.rows.push_back(vs_exact.finish(m, "exact", med));
   }
+  for (auto& v : per_regime)
+    for (auto& row : v) report.regime_rows.push_back(std::move(row));
   return report;
+}
+
+const MethodAgreement* find_regime_row(const ValidationReport& report, ContactRegime regime, ContactMethod method,
+                                       const std::string& reference) {
+  for (const auto& r : report.regime_rows)
+    if (r.regime == regime && r.agreement.method == method && r.agreement.reference == reference) return &r.agreement;
+  return nullptr;
 }
 
 nlohmann::json to_json(const ValidationReport& report) {
@@ -283,43 +377,80 @@ nlohmann::json to_json(const ValidationReport& report) {
   auto summary = [](const ErrorSummary& s) {
     return nlohmann::json{{"median", s.median}, {"p99", s.p99}, {"max", s.max}, {"samples", s.samples}};
   };
+  auto row_json = [&summary](const MethodAgreement& r) {
+    return nlohmann::json{{"method", to_string(r.method)},
+                          {"reference", r.reference},
+                          {"depth_rel", summary(r.depth)},
+                          {"normal_rad", summary(r.normal)},
+                          {"witness_rel", summary(r.witness)},
+                          {"queries", r.queries},
+                          {"failures", r.failures},
+                          {"not_converged", r.not_converged},
+                          {"nan_results", r.nan_results},
+                          {"sign_errors", r.sign_errors},
+                          {"median_us", r.median_us}};
+  };
   nlohmann::json rows = nlohmann::json::array();
-  for (const auto& r : report.rows) {
-    rows.push_back({{"method", to_string(r.method)},
-                    {"reference", r.reference},
-                    {"depth_rel", summary(r.depth)},
-                    {"normal_rad", summary(r.normal)},
-                    {"witness_rel", summary(r.witness)},
-                    {"queries", r.queries},
-                    {"failures", r.failures},
-                    {"not_converged", r.not_converged},
-                    {"nan_results", r.nan_results},
-                    {"sign_errors", r.sign_errors},
-                    {"median_us", r.median_us}});
-  }
+  for (const auto& r : report.rows) rows.push_back(row_json(r));
   j["methods"] = rows;
   j["worst_configurations"] = report.worst_configurations;
+  // Per regime with cases: {"regime", "cases", "exact_cases", "methods": [rows as in "methods"]}.
+  nlohmann::json by_regime = nlohmann::json::array();
+  for (std::size_t k = 0; k < report.regime_cases.size(); ++k) {
+    if (report.regime_cases[k] == 0) continue;
+    const auto regime = static_cast<ContactRegime>(k);
+    nlohmann::json methods = nlohmann::json::array();
+    for (const auto& r : report.regime_rows)
+      if (r.regime == regime) methods.push_back(row_json(r.agreement));
+    by_regime.push_back({{"regime", to_string(regime)},
+                         {"cases", report.regime_cases[k]},
+                         {"exact_cases", k < report.regime_exact_cases.size() ? report.regime_exact_cases[k] : 0},
+                         {"methods", methods}});
+  }
+  j["by_regime"] = by_regime;
   return j;
 }
+
+namespace {
+
+void table_header(std::ostringstream& out, bool with_regime) {
+  if (with_regime) out << std::left << std::setw(19) << "regime";
+  out << std::left << std::setw(15) << "method" << std::setw(9) << "vs" << std::right << std::setw(6) << "n"
+      << std::setw(10) << "depth med" << std::setw(10) << "p99" << std::setw(10) << "max" << std::setw(10)
+      << "angle med" << std::setw(10) << "p99" << std::setw(10) << "max" << std::setw(10) << "wit. med"
+      << std::setw(10) << "max" << std::setw(6) << "fail" << std::setw(6) << "sign" << std::setw(6) << "nc"
+      << std::setw(9) << "us/query" << "\n";
+}
+
+void table_row(std::ostringstream& out, const MethodAgreement& r, const char* regime) {
+  if (regime != nullptr) out << std::left << std::setw(19) << regime;
+  out << std::setprecision(2) << std::scientific;
+  out << std::left << std::setw(15) << to_string(r.method) << std::setw(9) << r.reference << std::right << std::setw(6)
+      << r.depth.samples << std::setw(10) << r.depth.median << std::setw(10) << r.depth.p99 << std::setw(10)
+      << r.depth.max << std::setw(10) << r.normal.median << std::setw(10) << r.normal.p99 << std::setw(10)
+      << r.normal.max << std::setw(10) << r.witness.median << std::setw(10) << r.witness.max << std::setw(6)
+      << r.failures << std::setw(6) << r.sign_errors << std::setw(6) << r.not_converged << std::fixed
+      << std::setprecision(2) << std::setw(9) << r.median_us << std::scientific << "\n";
+}
+
+}  // namespace
 
 std::string format_table(const ValidationReport& report) {
   std::ostringstream out;
   out << "shapes A = (" << report.shape_a << "), B = (" << report.shape_b << "); " << report.pairs
       << " pairs, seed " << report.seed << ", " << report.exact_cases << " with an exact answer\n";
   out << "errors: depth and witness relative to L = smaller min semi-axis; normal angle in rad\n\n";
-  out << std::left << std::setw(15) << "method" << std::setw(9) << "vs" << std::right << std::setw(6) << "n"
-      << std::setw(10) << "depth med" << std::setw(10) << "p99" << std::setw(10) << "max" << std::setw(10)
-      << "angle med" << std::setw(10) << "p99" << std::setw(10) << "max" << std::setw(10) << "wit. med"
-      << std::setw(10) << "max" << std::setw(6) << "fail" << std::setw(6) << "sign" << std::setw(6) << "nc"
-      << std::setw(9) << "us/query" << "\n";
-  out << std::setprecision(2) << std::scientific;
-  for (const auto& r : report.rows) {
-    out << std::left << std::setw(15) << to_string(r.method) << std::setw(9) << r.reference << std::right
-        << std::setw(6) << r.depth.samples << std::setw(10) << r.depth.median << std::setw(10) << r.depth.p99
-        << std::setw(10) << r.depth.max << std::setw(10) << r.normal.median << std::setw(10) << r.normal.p99
-        << std::setw(10) << r.normal.max << std::setw(10) << r.witness.median << std::setw(10) << r.witness.max
-        << std::setw(6) << r.failures << std::setw(6) << r.sign_errors << std::setw(6) << r.not_converged
-        << std::fixed << std::setprecision(2) << std::setw(9) << r.median_us << std::scientific << "\n";
+  table_header(out, false);
+  for (const auto& r : report.rows) table_row(out, r, nullptr);
+  if (!report.regime_rows.empty()) {
+    out << "\nper regime (cases/exact):";
+    for (std::size_t k = 0; k < report.regime_cases.size(); ++k)
+      if (report.regime_cases[k] > 0)
+        out << " " << to_string(static_cast<ContactRegime>(k)) << " " << report.regime_cases[k] << "/"
+            << (k < report.regime_exact_cases.size() ? report.regime_exact_cases[k] : 0);
+    out << "\n";
+    table_header(out, true);
+    for (const auto& r : report.regime_rows) table_row(out, r.agreement, to_string(r.regime));
   }
   return out.str();
 }

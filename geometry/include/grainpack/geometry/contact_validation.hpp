@@ -33,6 +33,12 @@ namespace grainpack {
 ///  separated          delta = -U(0.001, 0.5) L
 ///  near_coincident    centres |c_B - c_A| <= 1e-3 L, no construction (reference: analytic)
 ///  seam               A's witness point on one or two octant planes, delta = +-10^U(-8,-2) L
+///  flat_on_flat       the flattest faces of A and B face each other (each shape's axis tip of
+///                     largest smallest radius of curvature: the oblate's and half-dome's flat
+///                     sides), exactly parallel in half the cases and tilted by 10^U(-8,-2) rad
+///                     in the others, delta = +-10^U(-9,-2) L
+/// Size ratio (12.5) and aspect ratio (10) are properties of the pair of shapes, not of the pose:
+/// they are covered by the shapes the suite is run on (tests/contact/test_cross_validation.cpp).
 enum class ContactRegime : unsigned char {
   grazing_overlap,
   grazing_separated,
@@ -42,9 +48,15 @@ enum class ContactRegime : unsigned char {
   separated,
   near_coincident,
   seam,
+  flat_on_flat,
 };
-inline constexpr int contact_regime_count = 8;
+/// Number of regimes (all of them, flat_on_flat included).
+inline constexpr int contact_regime_count = 9;
 [[nodiscard]] const char* to_string(ContactRegime r);
+/// Every regime, in enum order.
+[[nodiscard]] std::vector<ContactRegime> all_contact_regimes();
+/// The regime of a name as printed by to_string (also with '-' for '_'); false if unknown.
+[[nodiscard]] bool parse_contact_regime(const std::string& name, ContactRegime& out);
 
 /// One configuration of the suite, with the exact answer when the construction guarantees it.
 struct ContactCase {
@@ -71,12 +83,23 @@ struct ContactCase {
                                                 const Eigen::Quaterniond& orientation_b,
                                                 const Eigen::Vector3d& normal, double delta);
 
-/// `count` cases cycling through the regimes (case k has regime k mod contact_regime_count),
+/// `count` cases cycling through `regimes` (case k has regime regimes[k mod regimes.size()]),
 /// uniform random orientations (Shoemake) and normals, A's centre uniform in [-L, L]^3.
-/// Deterministic for a given seed (own uniform generator on top of std::mt19937_64, no
-/// implementation-defined distributions).
+/// Deterministic for a given seed and regime list (own uniform generator on top of
+/// std::mt19937_64, no implementation-defined distributions). Throws std::invalid_argument on an
+/// empty regime list.
+[[nodiscard]] std::vector<ContactCase> make_validation_cases(const PolyEllipsoid& a, const PolyEllipsoid& b,
+                                                             int count, std::uint64_t seed,
+                                                             const std::vector<ContactRegime>& regimes);
+/// The same, cycling through the first eight regimes (grazing_overlap ... seam: all but
+/// flat_on_flat, which came later), so that the pair sets of bench/contact_accuracy.cpp and of
+/// published seeds stay what they were. `grainpack validate-contacts` uses every regime.
 [[nodiscard]] std::vector<ContactCase> make_validation_cases(const PolyEllipsoid& a, const PolyEllipsoid& b,
                                                              int count, std::uint64_t seed);
+
+/// The body-frame unit direction of the shape's flattest axis tip: the tip +-e_k whose smallest
+/// principal radius of curvature, min over the adjacent octants of (a_i^+-)^2 / a_k^s, is largest.
+[[nodiscard]] Eigen::Vector3d flattest_direction(const PolyEllipsoid& shape);
 
 /// Median, 99th percentile (nearest rank) and maximum of a set of errors.
 struct ErrorSummary {
@@ -103,6 +126,12 @@ struct MethodAgreement {
   double median_us = 0.0;  ///< median wall time per query, microseconds
 };
 
+/// One method's agreement restricted to the cases of one regime.
+struct RegimeAgreement {
+  ContactRegime regime = ContactRegime::moderate;
+  MethodAgreement agreement;
+};
+
 struct ValidationOptions {
   /// Methods to compare; empty = every method applicable to the shapes (fcl_ellipsoid only when
   /// both are ellipsoids or spheres).
@@ -124,6 +153,11 @@ struct ValidationReport {
   int exact_cases = 0;
   /// The worst case of each method vs analytic by depth error, as a pasteable configuration.
   std::vector<std::string> worst_configurations;
+  /// Per regime (index = ContactRegime), how many of its cases are exact.
+  std::vector<int> regime_exact_cases;
+  /// The rows of `rows` broken down by regime: for every regime with cases, in regime order, each
+  /// method vs analytic and vs exact (rows without a query, e.g. near_coincident vs exact, left out).
+  std::vector<RegimeAgreement> regime_rows;
 };
 
 /// Runs every method on every case (one ContactEngine, curvature off) and summarises.
@@ -135,7 +169,10 @@ struct ValidationReport {
 [[nodiscard]] std::vector<ContactMethod> applicable_methods(const PolyEllipsoid& a, const PolyEllipsoid& b);
 
 [[nodiscard]] nlohmann::json to_json(const ValidationReport& report);
-/// A fixed-width human-readable table.
+/// A fixed-width human-readable table: all cases, then the same columns per regime.
 [[nodiscard]] std::string format_table(const ValidationReport& report);
+/// The agreement row of a method vs a reference ("analytic"/"exact") in one regime, or null.
+[[nodiscard]] const MethodAgreement* find_regime_row(const ValidationReport& report, ContactRegime regime,
+                                                     ContactMethod method, const std::string& reference);
 
 }  // namespace grainpack
