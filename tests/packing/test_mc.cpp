@@ -95,6 +95,30 @@ TEST(McSweep, TwoSpheresCentreOfMassSplit) {
   EXPECT_LT((com1 - com0).norm(), 1e-14);  // the point of this split
 }
 
+TEST(McSweep, ClosedFormWhateverTheMemoryOrder) {
+  // The packer works on the particles in Morton order; here particle 0 is the one with the larger
+  // x, so the internal order is the reverse of the packing order and the write-back must undo it.
+  // Same pair as TwoSpheresSpecMassSplit with the indices swapped: P = 0.3 along x.
+  Packing p = spheres_in_box({{{6.2, 5, 5}, 0.5}, {{5, 5, 5}, 1.0}}, 20.0);
+  EXPECT_EQ(detail::morton_order(p), (std::vector<std::uint32_t>{1, 0}));
+  const McResult r = run_mc(p, one_sweep());
+  EXPECT_EQ(r.sweeps, 1);
+  EXPECT_NEAR(p.poses[0].position.x(), 6.2 + 0.3 * 1.0 / 9.0, 1e-14);  // the light sphere: 1/9 of Delta
+  EXPECT_NEAR(p.poses[1].position.x(), 5.0 - 0.3 * 8.0 / 9.0, 1e-14);  // the heavy one: 8/9 (Eq. 3 as written)
+}
+
+TEST(McInitial, MortonOrderOfCubeCorners) {
+  // Corners of a cube listed in reverse Z-order: the key interleaves x (lowest bit), y, z, so the
+  // order is by (z, y, x); corner k has (x, y, z) = bits of 7 - k.
+  Packing p;
+  for (int k = 0; k < 8; ++k) {
+    const int c = 7 - k;
+    p.add(k, "sphere", PolyEllipsoid::sphere(0.1),
+          Pose(Eigen::Vector3d(c & 1, (c >> 1) & 1, (c >> 2) & 1), Eigen::Quaterniond::Identity()));
+  }
+  EXPECT_EQ(detail::morton_order(p), (std::vector<std::uint32_t>{7, 6, 5, 4, 3, 2, 1, 0}));
+}
+
 TEST(McSweep, SumVersusAverage) {
   // Equal spheres A - B - C on a line: B overlaps A by 0.2 and C by 0.1. With the 1/2 split,
   // B receives +0.1 (away from A) and -0.05 (away from C).
