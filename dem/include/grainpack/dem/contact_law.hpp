@@ -12,11 +12,27 @@
 ///    clipped at 0 (no attraction while the bodies separate).
 ///  * Mindlin (1949) tangential spring with history: xi += v_t dt, kept in the current tangent
 ///    plane (magnitude preserved), k_t = 8 G* a, F_t = -k_t xi - gamma_t v_t;
-///    Coulomb: if k_t |xi| > mu F_n the spring is reset to xi = mu F_n / k_t along itself and
+///    Coulomb (F_n clipped at 0): if k_t |xi| > mu F_n the spring is reset to xi = mu F_n / k_t along itself and
 ///    F_t = -mu F_n xi/|xi| (no damping while sliding).
-///  * Rolling resistance (optional): a constant-magnitude torque -mu_r R* F_n w_rel/|w_rel|
-///    (the "constant directional torque" model of Ai et al. 2011, type A), switched off below a
-///    tiny relative spin so that it cannot chatter about zero.
+///  * Rolling resistance (optional): a constant-magnitude torque -mu_r R* max(F_n, 0) w_r/|w_r|
+///    with w_r the tangential part of w_B - w_A (the "constant directional torque" model of
+///    Ai, Chen, Rotter & Ooi 2011, model A), regularised linearly below the spin change of one
+///    step so that it cannot chatter about zero (evaluate_contact). On the level floor a rolling
+///    sphere decelerates at (5/7) mu_r g; on an incline it rolls only for tan theta > mu_r.
+///
+/// Energy booking. A force computed at step n+1 from the half-step velocity v^{n+1/2} acts
+/// during the velocity-Verlet kicks from v^{n+1/2} to v^{n+3/2}, i.e. its work is
+/// dt F . (v^{n+1/2} + v^{n+3/2}) / 2 exactly (kick-by-kick). Booking dt F . v^{n+1/2} instead is
+/// an O(dt) error per contact (measured: 8 % of the dissipation of a two-body impact at
+/// dt = 0.2 T_R, 4 % in a small deposition). The law estimates v^{n+3/2} - v^{n+1/2} from its own
+/// force: dt F_n / m* along the normal and dt (7/2) F_t / m* in the tangent plane (solid spheres,
+/// kTangentialMobility), which is exact for an isolated two-body contact. Applied to the viscous
+/// forces (and the rolling torque) only: a Coulomb-sliding contact in a bed is often held by its
+/// neighbours for many steps and does not accelerate with its own force, where the estimate
+/// would book a spurious term every step (measured: 3.6 % instead of 0.74 % in a deposition), so
+/// sliding is booked at the half-step velocity (an O(dt) remainder, 2 % of a sliding sphere's
+/// dissipation at f = 0.2, 0.6 % at f = 0.1). The tangential spring's energy change at a held displacement when k_t
+/// follows the overlap is booked with the friction (see MindlinFriction below).
 ///
 /// Sign convention: n points from body A to body B; delta > 0 is the overlap; v_rel is the
 /// velocity of B's contact point minus A's; the returned force and torque act on B (A gets minus
@@ -26,9 +42,15 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
 
 namespace grainpack {
+
+/// Relative tangential acceleration of the contact points per unit tangential force, in units of
+/// 1/m*: 1 + m r^2 / I = 7/2 for solid spheres with the lever arm r (both bodies, or a body and a
+/// wall). Only used to estimate the velocity change over a step in the energy booking (below).
+inline constexpr double kTangentialMobility = 3.5;
 
 /// Constants of one kind of contact (particle-particle or particle-wall), from the material.
 struct ContactConstants {
@@ -135,7 +157,9 @@ inline ContactLawForce evaluate_contact(const ContactKinematics& k, const Contac
     // Not clipped at zero: the Tsuji/LIGGGHTS calibration of gamma_n against e assumes the
     // damping force acts to the end of the contact (clipping raises e = 0.5 to 0.55).
     fn = f_el - gamma_n * vn;
-    tally.damping += gamma_n * vn * vn * dt;  // viscous work removed this step
+    // Work of the viscous force, booked at the velocity it really acts with (see "Energy
+    // booking" above): v_n + (dt/2) F_n / m*.
+    tally.damping += gamma_n * vn * (vn + 0.5 * dt * fn / k.effective_mass) * dt;
   }
   out.normal_force = fn;
   out.force = fn * k.normal;
@@ -148,22 +172,38 @@ inline ContactLawForce evaluate_contact(const ContactKinematics& k, const Contac
     shear -= shear.dot(k.normal) * k.normal;
     const double new_norm2 = shear.squaredNorm();
     if (new_norm2 > 0.0) shear *= std::sqrt(old_norm2 / new_norm2);
-    shear += vt * dt;
     const double kt = 8.0 * c.effective_shear * a;
+    if (dt > 0.0) {
+      // k_t = 8 G* a follows the overlap, so the spring energy (1/2) k_t |xi|^2 changes at a held
+      // displacement without any force doing work (the Mindlin law is not derived from a
+      // potential in delta). Book that change so that the budget closes: the overlap one step
+      // ago was delta + v_n dt (d delta/dt = -v_n), and the energy the spring gained is taken
+      // from the dissipation (it is negative dissipation while a contact loads, positive while
+      // it unloads).
+      const double a_prev = std::sqrt(k.effective_radius * std::max(k.overlap + vn * dt, 0.0));
+      tally.friction += 4.0 * c.effective_shear * (a_prev - a) * shear.squaredNorm();
+    }
+    shear += vt * dt;
     Eigen::Vector3d ft = -kt * shear;
-    const double ft_max = c.friction * std::abs(fn);
+    // No friction without compression: in the slightly tensile end of a damped rebound the
+    // spring is released (and its energy booked as friction) instead of being carried to the
+    // separation, where the history is dropped without booking.
+    const double ft_max = c.friction * std::max(fn, 0.0);
     const double ft_spring2 = ft.squaredNorm();
     if (ft_spring2 > ft_max * ft_max) {
       // Sliding: the spring yields to the Coulomb limit; the energy above it is dissipated.
       const double ft_spring = std::sqrt(ft_spring2);
       const double scale = ft_max / ft_spring;
-      tally.friction += ft_max * (ft_spring - ft_max) / kt;  // Coulomb force x slip length
+      // Coulomb force x slip length. (No half-step correction here: a contact that slides for
+      // long is held by its neighbours and does not accelerate with its own force, so the
+      // own-force estimate would book a spurious -(dt^2/2) (7/2) F_t^2 / m* every step.)
+      tally.friction += ft_max * (ft_spring - ft_max) / kt;
       shear *= scale;
       ft *= scale;
     } else if constexpr (S::damping) {
       const double gamma_t = c.damping * std::sqrt(8.0 * c.effective_shear * a * k.effective_mass);
       ft -= gamma_t * vt;
-      tally.damping += gamma_t * vt.squaredNorm() * dt;
+      tally.damping += gamma_t * (vt.squaredNorm() + 0.5 * dt * kTangentialMobility * vt.dot(ft) / k.effective_mass) * dt;
     }
     out.tangential_force = ft;
     out.force += ft;
@@ -171,12 +211,29 @@ inline ContactLawForce evaluate_contact(const ContactKinematics& k, const Contac
   }
 
   if constexpr (S::rolling) {
-    const double w = k.w_rel.norm();
-    // Below 1e-9 rad/s the direction is noise; a constant torque there would only chatter.
-    if (w > 1e-9) {
-      const double torque = c.rolling_friction * k.effective_radius * fn;
-      out.rolling_torque = -(torque / w) * k.w_rel;
-      tally.rolling += torque * w * dt;
+    // Rolling is the relative rotation about axes in the tangent plane; the spin about the
+    // normal (twisting) is a different mechanism and is not resisted by this model.
+    const Eigen::Vector3d wr = k.w_rel - k.w_rel.dot(k.normal) * k.normal;
+    const double w = wr.norm();
+    // A compressive load only: the damped normal force turns slightly tensile at the end of a
+    // rebound, and a negative "resistance" would spin the bodies up.
+    const double torque_max = c.rolling_friction * k.effective_radius * std::max(fn, 0.0);
+    // Regularisation: below w_c the torque falls linearly to zero, with w_c the spin change that
+    // the full torque makes in one step on a solid sphere of mass m* and radius R*
+    // (I = 0.4 m* R*^2). A pure sign function reverses the spin every step at rest (chatter);
+    // this gain stops it within one step instead (deadbeat, stable for any dt). Price: under a
+    // constant external torque tau < torque_max the contact creeps at w = tau dt / I, O(dt).
+    const double inertia = 0.4 * k.effective_mass * k.effective_radius * k.effective_radius;
+    const double w_c = torque_max * dt / inertia;
+    if (w > 0.0 && torque_max > 0.0) {
+      const double torque = w > w_c ? torque_max : torque_max * w / w_c;
+      out.rolling_torque = -(torque / w) * wr;
+      // Work at the velocity the torque acts with (the energy booking above), estimated from
+      // its own effect: w - (dt/2) torque / I_r, never below zero, with I_r the moment of inertia
+      // of a solid sphere about the contact point, 1.4 m* R*^2 (= 3.5 I), when the tangential
+      // spring holds the contact point (rolling without slip), I itself without friction.
+      const double rolling_inertia = S::friction ? kTangentialMobility * inertia : inertia;
+      tally.rolling += torque * std::max(w - 0.5 * dt * torque / rolling_inertia, 0.0) * dt;
     }
   }
   return out;
