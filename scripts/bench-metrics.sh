@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # Runs the metrics benchmarks (bench/metrics_core.cpp, bench/metrics_accuracy.cpp) and regenerates
 # the measured tables of docs/metrics.md (between the GENERATED markers) from their JSON output.
-# Usage: scripts/bench-metrics.sh   (BUILD=<dir> reuses a build directory; ONLY=core|accuracy)
+# Usage: scripts/bench-metrics.sh   (BUILD=<dir> reuses a build directory; ONLY=core|accuracy|none)
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD=${BUILD:-$ROOT/build-bench}
 OUT=$BUILD/bench-metrics
-cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DGRAINPACK_BUILD_BENCH=ON >/dev/null
-cmake --build "$BUILD" --target bench_metrics_core bench_metrics_accuracy -j2
+if [ "${ONLY:-}" != none ]; then
+  cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DGRAINPACK_BUILD_BENCH=ON >/dev/null
+  cmake --build "$BUILD" --target bench_metrics_core bench_metrics_accuracy -j2
+fi
 mkdir -p "$OUT"
 # ONLY=core or ONLY=accuracy re-runs one program and reuses the other's previous JSON.
 # Timing runs outrank the other jobs on the shared machine where allowed (nice -n -10 needs root);
@@ -15,16 +17,17 @@ mkdir -p "$OUT"
 NICE=()
 [ "$(id -u)" = 0 ] && NICE=(nice -n -10)
 TIMEFORMAT='%R %U %S'
-if [ "${ONLY:-}" != accuracy ]; then
+# ONLY=none regenerates the tables from the previous JSON without running anything.
+if [ "${ONLY:-}" != accuracy ] && [ "${ONLY:-}" != none ]; then
   LOAD=$(cut -d' ' -f1-3 /proc/loadavg)
   { time "${NICE[@]}" "$BUILD/bench/bench_metrics_core" --benchmark_out="$OUT/core.json" --benchmark_out_format=json ; } 2> "$OUT/core.time"
   echo "$LOAD" > "$OUT/core.load"
 fi
-if [ "${ONLY:-}" != core ]; then
+if [ "${ONLY:-}" != core ] && [ "${ONLY:-}" != none ]; then
   "$BUILD/bench/bench_metrics_accuracy" --benchmark_out="$OUT/accuracy.json" --benchmark_out_format=json
 fi
 
-MACHINE="$(lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -1), $(nproc) cores, $(. /etc/os-release && echo "$PRETTY_NAME")"
+MACHINE="$(lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -1), $(nproc --all) cores, $(. /etc/os-release && echo "$PRETTY_NAME")"
 DATE=$(date -u +"%Y-%m-%d %H:%M UTC")
 COMMIT=$(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown)
 
@@ -32,8 +35,10 @@ python3 - "$OUT/core.json" "$OUT/accuracy.json" "$ROOT/docs/metrics.md" "$MACHIN
 import json, sys, re, os
 core, acc, doc, machine, date, commit, outdir = sys.argv[1:8]
 def read(name):
+    # The last line: core.time also holds the benchmark's own stderr before bash's time line.
     f = os.path.join(outdir, name)
-    return open(f).read().split() if os.path.exists(f) else None
+    lines = open(f).read().strip().splitlines() if os.path.exists(f) else []
+    return lines[-1].split() if lines else None
 def load(f):
     return [b for b in json.load(open(f))["benchmarks"] if b.get("run_type", "iteration") == "iteration"]
 c, a = load(core), load(acc)

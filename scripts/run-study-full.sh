@@ -62,7 +62,7 @@ json.dump(info, open(out, "w"), indent=1)
 PY
 fi
 
-MACHINE="$(lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -1), $(nproc) cores, $(. /etc/os-release && echo "$PRETTY_NAME")"
+MACHINE="$(lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -1), $(nproc --all) cores, $(. /etc/os-release && echo "$PRETTY_NAME")"
 python3 - "$OUT/metrics.json" "$OUT/run-info.json" "$DOC" "$MACHINE" "$SCENE" "$ROOT" <<'PY'
 import json, math, os, sys
 metrics_file, info_file, doc, machine, scene, root = sys.argv[1:7]
@@ -222,7 +222,8 @@ if not fails:
     L.append("Nothing: every number with a published range lies inside it.")
 else:
     for r in fails:
-        L.append(f"* {r[0]}: {r[1]} = {r[2] or r[3]} (range: {r[4]}).")
+        value = " / ".join(v for v in (r[2] and f"MC {r[2]}", r[3] and f"DEM {r[3]}") if v)
+        L.append(f"* {r[0]}: {r[1]}: {value} (range: {r[4]}).")
     L.append("")
     L.append("The causes found so far are in `docs/study.md`, section \"Known deviations\".")
 L.append("")

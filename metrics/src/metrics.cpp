@@ -67,9 +67,23 @@ PackingMetrics compute_metrics(const Packing& packing, const MetricsOptions& opt
 
   // --- region -------------------------------------------------------------------------------
   m.mean_diameter = mean_d;
+  // Centroids wrapped into the periodic box on periodic axes: a poly-ellipsoid's position (its
+  // geometric centre) is kept in the box, but its centroid can lie just outside, and such a
+  // particle must still count as inside the periodic box.
+  std::vector<Eigen::Vector3d> centroid(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    Eigen::Vector3d x = packing.world_centroid(i);
+    const Domain& d = packing.domain;
+    for (int a = 0; a < 3; ++a)
+      if (d.is_periodic(a)) {
+        const double L = d.upper[a] - d.lower[a];
+        x[a] -= L * std::floor((x[a] - d.lower[a]) / L);
+      }
+    centroid[i] = x;
+  }
   const auto count_in = [&](const Region& r) {
     std::size_t c = 0;
-    for (std::size_t i = 0; i < n; ++i) c += r.contains(packing.world_centroid(i));
+    for (std::size_t i = 0; i < n; ++i) c += r.contains(centroid[i]);
     return c;
   };
   if (options.region) {
@@ -114,7 +128,7 @@ PackingMetrics compute_metrics(const Packing& packing, const MetricsOptions& opt
   }
   std::vector<bool> mask(n);
   for (std::size_t i = 0; i < n; ++i) {
-    mask[i] = m.region.contains(packing.world_centroid(i));
+    mask[i] = m.region.contains(centroid[i]);
     m.particles_in_region += mask[i];
   }
   if (m.particles_in_region == 0) {

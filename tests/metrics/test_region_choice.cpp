@@ -94,3 +94,18 @@ TEST(MetricsRegion, StretchedFccOfEllipsoidsKeepsTwelveTouchingNeighbours) {
   EXPECT_NEAR(m.packing_fraction.packing_fraction, M_PI * std::sqrt(2.0) / 6.0, 1e-8);
   EXPECT_DOUBLE_EQ(m.coordination.mean, 12.0);
 }
+
+TEST(MetricsRegion, PeriodicBoxCountsAParticleWhoseCentroidIsAcrossAFace) {
+  // A carrot (1, 0.4, 0.4, 0.4, 0.4, 0.4) has its centroid 3/8 (a1+ - a1-) = 0.225 from its
+  // geometric centre along its long half. Turned by 180 degrees about z with the centre at
+  // x = 0.1, the centroid sits at x = -0.125: outside [0, L) but inside the periodic box.
+  Packing p;
+  const PolyEllipsoid carrot({1.0, 0.4, 0.4, 0.4, 0.4, 0.4});
+  const Eigen::Quaterniond flip(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()));
+  p.add(0, "carrot", carrot, Pose(Eigen::Vector3d(0.1, 2.0, 2.0), flip));
+  p.add(1, "carrot", carrot, Pose(Eigen::Vector3d(2.5, 2.0, 2.0), Eigen::Quaterniond::Identity()));
+  p.domain = Domain::periodic(Eigen::Vector3d::Constant(4.0));
+  ASSERT_LT(p.world_centroid(0).x(), 0.0);
+  const PackingMetrics m = compute_metrics(p, no_voronoi());
+  EXPECT_EQ(m.particles_in_region, 2u);
+}
