@@ -16,6 +16,9 @@
 //
 // Determinism: each particle's scan order is fixed; pairs from all threads are bucketed by i with a
 // counting sort and each bucket is sorted by j, so the output does not depend on the thread count.
+// Particles are visited level by level in cell order, not by index: neighbours in that order scan
+// the same cells, which keeps them in cache (at N = 10^5 the index order made the scan ~4x
+// superlinear; docs/broad-phase.md).
 // Buffers are members reused from call to call (no allocation after warm-up); the object is
 // therefore not safe for concurrent calls of candidate_pairs() (query() is, it only reads).
 #include "grainpack/geometry/neighbour_search.hpp"
@@ -90,6 +93,9 @@ class CellHierarchySearch final : public NeighbourSearch {
   std::vector<double> radii_;  // inflated: r + margin
   std::vector<int> level_of_;
   std::vector<Level> levels_;
+  // Every particle once, level by level in cell order: candidate_pairs() scans in this order, so
+  // that consecutive particles look at the same cells (cache reuse; index order is random in space).
+  std::vector<std::uint32_t> scan_order_;
   std::array<bool, 3> periodic_{false, false, false};
   std::array<double, 3> length_{0, 0, 0};
   double margin_ = 0.0;
@@ -143,6 +149,7 @@ void CellHierarchySearch::build(std::span<const Eigen::Vector3d> centres, std::s
     }
   }
   levels_.clear();
+  scan_order_.clear();
   level_of_.assign(n, 0);
   if (n == 0) return;
   if (!(r_min > 0.0)) r_min = std::max(r_max, 1.0) * 1e-12;  // all-zero radii: one level
@@ -235,6 +242,8 @@ void CellHierarchySearch::build(std::span<const Eigen::Vector3d> centres, std::s
       lv.radii[slot] = radii_[p];
     }
   }
+  scan_order_.reserve(n);
+  for (const auto& lv : levels_) scan_order_.insert(scan_order_.end(), lv.items.begin(), lv.items.end());
 }
 
 void CellHierarchySearch::axis_range(const Level& lv, int k, double x, double r, int& lo, int& hi,
@@ -325,7 +334,8 @@ void CellHierarchySearch::candidate_pairs(std::vector<CandidatePair>& out) const
 #endif
     auto& mine = thread_pairs_[static_cast<std::size_t>(tid)];
 #pragma omp for schedule(dynamic, 256)
-    for (std::size_t p = 0; p < n; ++p) {
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t p = scan_order_[k];
       const Eigen::Vector3d& cp = centres_[p];
       const double rp = radii_[p];
       const int a = level_of_[p];
