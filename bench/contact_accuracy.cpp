@@ -13,8 +13,10 @@
 // rolling-ball bound), separated and seam; grazing pairs are left out because a mesh cannot
 // resolve them and near-coincident centres have no exact answer.
 //
-// Each sweep point is measured once up front (per-query wall time with steady_clock, median of 3
-// passes; errors vs exact) and then registered as a Google Benchmark whose loop runs the whole
+// Each sweep point is measured once up front (per-query wall time with steady_clock, the least
+// disturbed of 3 passes, then the median over the pairs; also the mean thread CPU time per query
+// over the 3 passes, which other jobs on the shared cores do not inflate; errors vs exact) and then
+// registered as a Google Benchmark whose loop runs the whole
 // pair set (throughput). With --csv=FILE the up-front table is written as CSV (scripts/
 // accuracy-vs-time.sh turns it into docs/accuracy-vs-time.md); with --svg=FILE the plot.
 #include "grainpack/geometry/contact_validation.hpp"
@@ -28,6 +30,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
+#include <ctime>
 #include <map>
 #include <sstream>
 #include <string>
@@ -45,6 +48,7 @@ struct SweepPoint {
   ContactOptions options;
   // Results of the up-front pass.
   double depth_median = 0, depth_p99 = 0, depth_max = 0, normal_median = 0, normal_p99 = 0, median_us = 0;
+  double cpu_us = 0;  // mean thread CPU time per query (includes the two steady_clock reads, ~0.04 us)
   std::size_t failures = 0;
 };
 
@@ -63,11 +67,20 @@ std::vector<ContactCase> pair_set(const std::string& preset) {
 
 double angle(const Eigen::Vector3d& u, const Eigen::Vector3d& v) { return std::atan2(u.cross(v).norm(), u.dot(v)); }
 
+/// This thread's CPU time in seconds (one read per pass: the clock is a system call here).
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 void measure(SweepPoint& p, const std::vector<ContactCase>& cases, ContactEngine& engine) {
   // Warm the FCL geometry cache (mesh construction is not a query).
   engine.query(cases.front().a, cases.front().pose_a, cases.front().b, cases.front().pose_b, p.options);
   std::vector<double> depth, normal, us(cases.size(), 1e300);
+  double cpu_seconds = 0.0;
   for (int pass = 0; pass < 3; ++pass) {
+    const double cpu0 = thread_cpu_seconds();
     for (std::size_t i = 0; i < cases.size(); ++i) {
       const auto& c = cases[i];
       const auto t0 = std::chrono::steady_clock::now();
@@ -81,7 +94,9 @@ void measure(SweepPoint& p, const std::vector<ContactCase>& cases, ContactEngine
         p.failures += r.status == ContactStatus::failed ? 1 : 0;
       }
     }
+    cpu_seconds += thread_cpu_seconds() - cpu0;
   }
+  p.cpu_us = 1e6 * cpu_seconds / (3.0 * static_cast<double>(cases.size()));
   const ErrorSummary d = summarise_errors(depth), n = summarise_errors(normal), t = summarise_errors(us);
   p.depth_median = d.median;
   p.depth_p99 = d.p99;
@@ -161,12 +176,13 @@ std::string knob_text(const SweepPoint& p) {
 
 void write_csv(const std::string& file, const std::vector<SweepPoint>& pts) {
   std::ofstream out(file);
-  out << "preset,method,knob,value,depth_median,depth_p99,depth_max,normal_median,normal_p99,median_us,failures\n";
+  out << "preset,method,knob,value,depth_median,depth_p99,depth_max,normal_median,normal_p99,median_us,cpu_us,"
+         "failures\n";
   out << std::setprecision(6);
   for (const auto& p : pts)
     out << p.preset << ',' << p.method << ',' << p.knob << ',' << p.value << ',' << p.depth_median << ','
         << p.depth_p99 << ',' << p.depth_max << ',' << p.normal_median << ',' << p.normal_p99 << ',' << p.median_us
-        << ',' << p.failures << '\n';
+        << ',' << p.cpu_us << ',' << p.failures << '\n';
 }
 
 void write_svg(const std::string& file, const std::vector<SweepPoint>& pts, const std::string& subtitle) {
@@ -217,8 +233,9 @@ int main(int argc, char** argv) {
   for (auto& p : points) {
     if (!cases.count(p.preset)) cases[p.preset] = pair_set(p.preset);
     measure(p, cases[p.preset], engine);
-    std::fprintf(stderr, "%-10s %-15s %-16s depth med %.2e p99 %.2e  normal med %.2e  %.3f us\n", p.preset.c_str(),
-                 p.method.c_str(), knob_text(p).c_str(), p.depth_median, p.depth_p99, p.normal_median, p.median_us);
+    std::fprintf(stderr, "%-10s %-15s %-16s depth med %.2e p99 %.2e  normal med %.2e  %.3f us (cpu %.3f)\n",
+                 p.preset.c_str(), p.method.c_str(), knob_text(p).c_str(), p.depth_median, p.depth_p99, p.normal_median,
+                 p.median_us, p.cpu_us);
   }
   if (!csv.empty()) write_csv(csv, points);
   if (!svg.empty()) write_svg(svg, points, subtitle);

@@ -47,6 +47,15 @@ PrincipalCurvatures world_curvatures(const PolyEllipsoid& shape, const Eigen::Qu
   return pc;
 }
 
+/// The same with the body-to-world rotation given as a matrix.
+PrincipalCurvatures world_curvatures(const PolyEllipsoid& shape, const Eigen::Matrix3d& rotation,
+                                     const Eigen::Vector3d& body_point) {
+  PrincipalCurvatures pc = shape.curvatures(body_point);
+  pc.direction_max = rotation * pc.direction_max;
+  pc.direction_min = rotation * pc.direction_min;
+  return pc;
+}
+
 /// A finite, conservative answer for a query the solver could not handle: the bounding spheres
 /// about the geometric centres contain the bodies, so R_a + R_b - |c_b - c_a| bounds the true
 /// penetration from above; an overlap is never missed. Normal along the centre line.
@@ -134,45 +143,74 @@ void write_shape(std::ostringstream& out, const char* name, const PolyEllipsoid&
 
 // --- the support-function solver -----------------------------------------------------------------
 //
-// f(n) = h_A(n) + h_B(-n) = -n.d + h'_A(R_A^T n) + h'_B(-R_B^T n), d = c_B - c_A, h' the body-frame
-// support value. Everything is computed relative to c_A so that large coordinates cost only the one
-// subtraction d = c_B - c_A. Gradient g = s_A(n) - s_B(-n) (relative to c_A); chart Hessian at n in
-// the tangent basis T: K = T^T (H_A(n) + H_B(-n)) T - f I (the -f I is the sphere's curvature in the
-// chart n(u) = (n + T u) / |n + T u|, using that f is homogeneous of degree one).
+// The solver works in A's body frame: n is a unit direction in A's body axes, R = R_A^T R_B takes
+// B's body frame to A's, and d = R_A^T (c_B - c_A). Then
+//   f(n) = h'_A(n) + h'_B(-R^T n) - n.d,   g(n) = s'_A(n) - R s'_B(-R^T n) - d,
+// h' and s' the body-frame support value and point. One 3x3 rotation per evaluation (instead of
+// one per body), and everything is relative to c_A, so large coordinates cost only the one
+// subtraction c_B - c_A. Gradient g = s_A(n) - s_B(-n); chart Hessian at n in the tangent basis T:
+// K = T^T (H'_A(n) + R H'_B(-R^T n) R^T) T - f I (the -f I is the sphere's curvature in the chart
+// n(u) = (n + T u) / |n + T u|, using that f is homogeneous of degree one). The results are rotated
+// back to the world once, at the end.
 
-/// One posed body as the solver sees it: rotation matrix and the six semi-axes squared.
-struct SolverBody {
-  Eigen::Matrix3d rotation;  // body -> world
-  std::array<double, 6> axes2;
-};
-
-SolverBody make_body(const PolyEllipsoid& shape, const Eigen::Quaterniond& q) {
-  SolverBody body;
-  body.rotation = q.toRotationMatrix();
-  for (int i = 0; i < 6; ++i) body.axes2[i] = shape.semi_axes()[i] * shape.semi_axes()[i];
-  return body;
+/// Rotation matrix of q / |q| for any finite non-zero q. The factor 2 / |q|^2 makes the matrix
+/// orthogonal to round-off without normalising q first (one division, no square root); quaternions
+/// too small or too large to square are rescaled first.
+Eigen::Matrix3d rotation_of(const Eigen::Quaterniond& quaternion) {
+  Eigen::Vector4d c = quaternion.coeffs();  // x, y, z, w
+  double n2 = c.squaredNorm();
+  if (!(n2 > 1e-280 && n2 < 1e280)) {
+    c /= c.cwiseAbs().maxCoeff();
+    n2 = c.squaredNorm();
+  }
+  const double s = 2.0 / n2;
+  const double x = c[0], y = c[1], z = c[2], w = c[3];
+  const double xs = x * s, ys = y * s, zs = z * s;
+  const double wx = w * xs, wy = w * ys, wz = w * zs;
+  const double xx = x * xs, xy = x * ys, xz = x * zs;
+  const double yy = y * ys, yz = y * zs, zz = z * zs;
+  Eigen::Matrix3d r;
+  r << 1.0 - (yy + zz), xy - wz, xz + wy,  //
+      xy + wz, 1.0 - (xx + zz), yz - wx,   //
+      xz - wy, yz + wx, 1.0 - (xx + yy);
+  return r;
 }
 
-/// Support of one body in body direction m: the octant's squared axes, the support point and value.
+/// Support of one body in body direction m: the octant's squared axes, the support point and
+/// 1 / h(m) (the Hessian forms multiply by it instead of dividing). m need not be unit: the
+/// support point is homogeneous of degree 0 and `value` of degree 1 in m.
 struct SupportEval {
-  Eigen::Vector3d m;      // body-frame direction
   Eigen::Vector3d a2;     // squared semi-axes of m's octant
   Eigen::Vector3d point;  // body-frame support point s(m)
   double value = 0.0;     // h(m)
+  double inverse = 0.0;   // 1 / h(m)
 };
 
-inline void support_eval(const SolverBody& body, const Eigen::Vector3d& m, SupportEval& out) {
-  out.m = m;
-  out.a2 = {m[0] >= 0.0 ? body.axes2[0] : body.axes2[1], m[1] >= 0.0 ? body.axes2[2] : body.axes2[3],
-            m[2] >= 0.0 ? body.axes2[4] : body.axes2[5]};
+inline void support_eval(const std::array<double, 6>& axes2, bool ellipsoid, const Eigen::Vector3d& m,
+                         SupportEval& out) {
+  // Branches, not index arithmetic: measured faster (the octant rarely changes between the
+  // iterations of one query, so the branches predict well; a computed-index load sits on the
+  // critical path every time). An ellipsoid has one semi-axis per axis: no sign test at all (the
+  // first evaluation of a query has unpredictable signs).
+  if (ellipsoid)
+    out.a2 = {axes2[0], axes2[2], axes2[4]};
+  else
+    out.a2 = {m[0] >= 0.0 ? axes2[0] : axes2[1], m[1] >= 0.0 ? axes2[2] : axes2[3],
+              m[2] >= 0.0 ? axes2[4] : axes2[5]};
   const Eigen::Vector3d q = out.a2.cwiseProduct(m);
   out.value = std::sqrt(q.dot(m));
-  out.point = q / out.value;
+  out.inverse = 1.0 / out.value;
+  out.point = q * out.inverse;
 }
 
-/// t_i^T H' t_j for the body support Hessian H' = (diag(a2) - s s^T) / h, for body vectors ti, tj.
-inline double hessian_form(const SupportEval& e, const Eigen::Vector3d& ti, const Eigen::Vector3d& tj) {
-  return (e.a2.cwiseProduct(ti).dot(tj) - e.point.dot(ti) * e.point.dot(tj)) / e.value;
+/// Adds u^T H' u, u^T H' v and v^T H' v for the body support Hessian H' = (diag(a2) - s s^T) / h.
+inline void add_hessian_forms(const SupportEval& e, const Eigen::Vector3d& u, const Eigen::Vector3d& v, double& k11,
+                              double& k12, double& k22) {
+  const double pu = e.point.dot(u), pv = e.point.dot(v);
+  const Eigen::Vector3d au = e.a2.cwiseProduct(u);
+  k11 += (au.dot(u) - pu * pu) * e.inverse;
+  k12 += (au.dot(v) - pu * pv) * e.inverse;
+  k22 += (e.a2.cwiseProduct(v).dot(v) - pv * pv) * e.inverse;
 }
 
 /// Orthonormal tangent basis of a unit n, continuous except across n_z = 0 sign flips
@@ -186,12 +224,17 @@ inline void tangent_basis(const Eigen::Vector3d& n, Eigen::Vector3d& t1, Eigen::
 }
 
 struct Problem {
-  SolverBody a, b;
-  Eigen::Vector3d d;  // c_B - c_A
-  double length;      // the smaller minimum semi-axis: the scale of every tolerance
+  Eigen::Matrix3d ra;  // A body -> world
+  Eigen::Matrix3d r;   // B body -> A body
+  std::array<double, 6> a2, b2;  // squared semi-axes
+  bool a_ellipsoid = false, b_ellipsoid = false;  // a_k+ = a_k- on every axis (spheres included)
+  Eigen::Vector3d d;   // c_B - c_A in A's body frame
+  double d_norm = 0.0;
+  double length = 0.0;          // the smaller minimum semi-axis: the scale of every tolerance
+  double inverse_length = 0.0;  // 1 / length
 };
 
-/// State at one unit normal.
+/// State at one unit normal (A's body frame).
 struct Point {
   Eigen::Vector3d n;
   double f = 0.0;
@@ -199,24 +242,52 @@ struct Point {
   SupportEval sa, sb;
 };
 
-inline void evaluate(const Problem& p, const Eigen::Vector3d& n, Point& x) {
-  x.n = n;
-  support_eval(p.a, p.a.rotation.transpose() * n, x.sa);
-  support_eval(p.b, -(p.b.rotation.transpose() * n), x.sb);
-  x.f = (x.sa.value + x.sb.value) - n.dot(p.d);
-  x.g = p.a.rotation * x.sa.point - p.b.rotation * x.sb.point - p.d;
+/// f, g and the supports at the direction of v, and n = v / |v|. v need not be unit (the Newton
+/// trial point n + t T u is passed as is): f and the support values are homogeneous of degree 1, so
+/// they are computed at v and scaled by 1 / |v|, and the square root of |v|^2 runs alongside the
+/// support square roots instead of before them. Precondition: |v|^2 neither underflows nor overflows.
+inline void evaluate(const Problem& p, const Eigen::Vector3d& v_in, Point& x) {
+  // Work on local copies and store once at the end: the output may alias the input as far as
+  // the compiler knows, and reloading after every store serialised the two bodies (measured 1.8x
+  // slower).
+  const Eigen::Vector3d v = v_in;
+  const Eigen::Vector3d mb = -(p.r.transpose() * v);
+  const double norm = std::sqrt(v.squaredNorm());
+  SupportEval sa, sb;
+  support_eval(p.a2, p.a_ellipsoid, v, sa);
+  support_eval(p.b2, p.b_ellipsoid, mb, sb);
+  const double inverse_norm = 1.0 / norm;
+  x.n = v * inverse_norm;
+  x.f = ((sa.value + sb.value) - v.dot(p.d)) * inverse_norm;
+  sa.value *= inverse_norm;
+  sb.value *= inverse_norm;
+  sa.inverse *= norm;
+  sb.inverse *= norm;
+  x.g = sa.point - p.r * sb.point - p.d;
+  x.sa = sa;
+  x.sb = sb;
+}
+
+/// A start direction, scaled into the range evaluate() accepts (unit only when it has to be).
+inline bool start_direction(const Eigen::Vector3d& v, Eigen::Vector3d& out) {
+  const double n2 = v.squaredNorm();
+  if (n2 > 1e-280 && n2 < 1e280) {
+    out = v;
+    return true;
+  }
+  double unused = 0.0;
+  return safe_direction(v, out, unused);
 }
 
 inline double objective(const Problem& p, const Eigen::Vector3d& n) {
-  const Eigen::Vector3d ma = p.a.rotation.transpose() * n;
-  const Eigen::Vector3d mb = -(p.b.rotation.transpose() * n);
-  const auto value = [](const SolverBody& body, const Eigen::Vector3d& m) {
-    const double x = m[0] * m[0] * (m[0] >= 0.0 ? body.axes2[0] : body.axes2[1]);
-    const double y = m[1] * m[1] * (m[1] >= 0.0 ? body.axes2[2] : body.axes2[3]);
-    const double z = m[2] * m[2] * (m[2] >= 0.0 ? body.axes2[4] : body.axes2[5]);
+  const Eigen::Vector3d mb = -(p.r.transpose() * n);
+  const auto value = [](const std::array<double, 6>& axes2, const Eigen::Vector3d& m) {
+    const double x = m[0] * m[0] * (m[0] >= 0.0 ? axes2[0] : axes2[1]);
+    const double y = m[1] * m[1] * (m[1] >= 0.0 ? axes2[2] : axes2[3]);
+    const double z = m[2] * m[2] * (m[2] >= 0.0 ? axes2[4] : axes2[5]);
     return std::sqrt(x + y + z);
   };
-  return (value(p.a, ma) + value(p.b, mb)) - n.dot(p.d);
+  return (value(p.a2, n) + value(p.b2, mb)) - n.dot(p.d);
 }
 
 struct LocalResult {
@@ -229,48 +300,60 @@ struct LocalResult {
 /// Riemannian Newton on the unit sphere in the gnomonic chart at the current iterate, with a
 /// Levenberg shift when the chart Hessian is not safely positive definite, a trust radius, and an
 /// Armijo backtracking line search. Converges to a local minimum (or stops at the round-off floor).
-void newton(const Problem& p, const Eigen::Vector3d& start, double tol, int max_iterations, double floor_residual,
-            LocalResult& out) {
-  Point& x = out.x;
-  evaluate(p, start, x);
+/// `out.x` holds the evaluated start on entry and the last accepted iterate on return.
+void newton(const Problem& p, double tol, int max_iterations, double floor_residual, LocalResult& out) {
   out.iterations = 0;
   out.converged = false;
   double radius = 1.0;  // trust radius in chart units (tan of the step angle)
   const double shift_floor = 1e-3 * p.length;
-  Point trial;
+  const double noise_scale = 8.0 * std::numeric_limits<double>::epsilon();
+  // Two buffers, swapped on acceptance: the iterate is never copied inside the loop.
+  Point spare;
+  Point* x = &out.x;
+  Point* trial = &spare;
   for (;;) {
+    // Locals, not loads through x: evaluate() writes through `trial`, which may alias x as far as
+    // the compiler knows.
+    const Eigen::Vector3d n = x->n;
+    const double f = x->f;
     Eigen::Vector3d t1, t2;
-    tangent_basis(x.n, t1, t2);
-    const double g1 = t1.dot(x.g), g2 = t2.dot(x.g);
-    const double gnorm = std::sqrt(g1 * g1 + g2 * g2);
-    out.residual = gnorm / p.length;
-    if (!std::isfinite(out.residual)) return;
+    tangent_basis(n, t1, t2);
+    const double g1 = t1.dot(x->g), g2 = t2.dot(x->g);
+    out.residual = std::sqrt(g1 * g1 + g2 * g2) * p.inverse_length;
+    if (!std::isfinite(out.residual)) break;
     if (out.residual <= tol) {
       out.converged = true;
-      return;
+      break;
     }
-    if (out.iterations >= max_iterations) return;
+    if (out.iterations >= max_iterations) break;
     ++out.iterations;
-    // Chart Hessian.
-    const Eigen::Vector3d ta1 = p.a.rotation.transpose() * t1, ta2 = p.a.rotation.transpose() * t2;
-    const Eigen::Vector3d tb1 = p.b.rotation.transpose() * t1, tb2 = p.b.rotation.transpose() * t2;
-    const double k11 = hessian_form(x.sa, ta1, ta1) + hessian_form(x.sb, tb1, tb1) - x.f;
-    const double k22 = hessian_form(x.sa, ta2, ta2) + hessian_form(x.sb, tb2, tb2) - x.f;
-    const double k12 = hessian_form(x.sa, ta1, ta2) + hessian_form(x.sb, tb1, tb2);
-    const double mean = 0.5 * (k11 + k22);
-    const double root = std::sqrt(0.25 * (k11 - k22) * (k11 - k22) + k12 * k12);
-    const double lambda_min = mean - root;
-    const double shift = lambda_min >= shift_floor ? 0.0 : shift_floor - lambda_min;
-    const double h11 = k11 + shift, h22 = k22 + shift;
-    const double det = h11 * h22 - k12 * k12;
-    double u1 = -(h22 * g1 - k12 * g2) / det;
-    double u2 = -(h11 * g2 - k12 * g1) / det;
-    if (!std::isfinite(u1) || !std::isfinite(u2)) {  // degenerate model: steepest descent
-      u1 = -g1 / (std::abs(mean) + p.length);
-      u2 = -g2 / (std::abs(mean) + p.length);
+    // Chart Hessian: A's forms with t1, t2 directly (A's frame), B's with R^T t1, R^T t2.
+    double k11 = -f, k12 = 0.0, k22 = -f;
+    add_hessian_forms(x->sa, t1, t2, k11, k12, k22);
+    add_hessian_forms(x->sb, p.r.transpose() * t1, p.r.transpose() * t2, k11, k12, k22);
+    // Levenberg shift so that the smaller eigenvalue is at least shift_floor. The common case,
+    // K - shift_floor I positive semi-definite, is decided without the eigenvalue's square root.
+    double shift = 0.0;
+    const double e11 = k11 - shift_floor, e22 = k22 - shift_floor;
+    if (!(e11 >= 0.0 && e22 >= 0.0 && e11 * e22 >= k12 * k12)) {
+      const double mean = 0.5 * (k11 + k22);
+      const double root = std::sqrt(0.25 * (k11 - k22) * (k11 - k22) + k12 * k12);
+      const double lambda_min = mean - root;
+      shift = lambda_min >= shift_floor ? 0.0 : shift_floor - lambda_min;
     }
-    double step = std::sqrt(u1 * u1 + u2 * u2);
-    if (step > radius) {
+    const double h11 = k11 + shift, h22 = k22 + shift;
+    const double inverse_det = 1.0 / (h11 * h22 - k12 * k12);
+    double u1 = -(h22 * g1 - k12 * g2) * inverse_det;
+    double u2 = -(h11 * g2 - k12 * g1) * inverse_det;
+    if (!std::isfinite(u1) || !std::isfinite(u2)) {  // degenerate model: steepest descent
+      const double scale = 1.0 / (0.5 * std::abs(k11 + k22) + p.length);
+      u1 = -g1 * scale;
+      u2 = -g2 * scale;
+    }
+    const double step2 = u1 * u1 + u2 * u2;
+    double step = -1.0;  // |u|, computed only when needed
+    if (step2 > radius * radius) {
+      step = std::sqrt(step2);
       u1 *= radius / step;
       u2 *= radius / step;
       step = radius;
@@ -278,13 +361,14 @@ void newton(const Problem& p, const Eigen::Vector3d& start, double tol, int max_
     // Armijo backtracking. Near the solution the predicted decrease drops below the round-off of
     // f; then a pure Newton step (no shift) is taken as is: it is the quadratic-convergence regime.
     const double slope = g1 * u1 + g2 * u2;  // < 0
-    const double f_noise = 8.0 * std::numeric_limits<double>::epsilon() * (std::abs(x.f) + p.d.norm() + p.length);
+    const double f_noise = noise_scale * (std::abs(f) + p.d_norm + p.length);
+    const Eigen::Vector3d tu = u1 * t1 + u2 * t2;
     bool accepted = false;
     double t = 1.0;
     for (int ls = 0; ls < 40; ++ls) {
-      const Eigen::Vector3d m = (x.n + t * (u1 * t1 + u2 * t2)).normalized();
-      evaluate(p, m, trial);
-      if (trial.f <= x.f + 1e-4 * t * slope || (shift == 0.0 && t == 1.0 && -slope <= f_noise)) {
+      // |n + t T u| >= 1 (T u is tangent) and <= ~17 (the trust radius): in evaluate()'s range.
+      evaluate(p, n + t * tu, *trial);
+      if (trial->f <= f + 1e-4 * t * slope || (shift == 0.0 && t == 1.0 && -slope <= f_noise)) {
         accepted = true;
         break;
       }
@@ -293,11 +377,17 @@ void newton(const Problem& p, const Eigen::Vector3d& start, double tol, int max_
     if (!accepted) {
       // No decrease representable: we are at the round-off floor of f.
       out.converged = out.residual <= floor_residual;
-      return;
+      break;
     }
-    radius = t == 1.0 ? std::min(2.0 * radius, 4.0) : std::max(t * step, 1e-12);
-    x = trial;
+    if (t == 1.0) {
+      radius = std::min(2.0 * radius, 4.0);
+    } else {
+      if (step < 0.0) step = std::sqrt(step2);
+      radius = std::max(t * step, 1e-12);
+    }
+    std::swap(x, trial);
   }
+  if (x != &out.x) out.x = *x;
 }
 
 /// The smallest principal curvature radius on the surface, octant by octant (m).
@@ -320,67 +410,104 @@ double min_curvature_radius(const PolyEllipsoid& shape) {
 /// the minimum can be local: elongated bodies in deep overlap have one per "side".
 bool certified_global(const PolyEllipsoid& a, const PolyEllipsoid& b, double f) {
   if (f <= 0.0) return true;
-  const double cheap = a.min_semi_axis() * a.min_semi_axis() / a.max_semi_axis() +
-                       b.min_semi_axis() * b.min_semi_axis() / b.max_semi_axis();
-  if (f < cheap) return true;
+  // The cheap bound min^2/max per body (<= the octant-wise radius) without a division.
+  const double amin = a.min_semi_axis(), amax = a.max_semi_axis(), bmin = b.min_semi_axis(), bmax = b.max_semi_axis();
+  if (f * amax * bmax < amin * amin * bmax + bmin * bmin * amax) return true;
   return f < min_curvature_radius(a) + min_curvature_radius(b);
 }
 
-/// A good cold start: the centre line bent by the bodies' mean shape, n ~ (M_A + M_B)^-2 d with
-/// M = R diag(a) R^T (exact for two aligned similar ellipsoids), compared with the plain centre line.
+/// A good cold start: the centre line bent by the bodies' shapes, n ~ (M_A + M_B)^-2 d with
+/// M = R diag(a) R^T (exact for two aligned similar ellipsoids at grazing contact), in A's frame
+/// M = diag(a_A) + R diag(a_B) R^T, where a are the semi-axes of the octant of each body that faces
+/// the other (A's octant of d, B's octant of -d): for poly-ellipsoids that is the half that meets
+/// the other body, and it saves about 0.6 Newton iterations on the carrot and half-dome presets
+/// over the mean of the +- semi-axes (measured; docs/contact.md). M is symmetric positive definite,
+/// so M^-2 d has the direction of adj(M) adj(M) d: no division. M is scaled by its trace first so
+/// that adj(M)^2 d stays in range.
 Eigen::Vector3d scaled_centre_line(const PolyEllipsoid& a, const Problem& p, const PolyEllipsoid& b) {
-  const auto mean_axes = [](const PolyEllipsoid& s) {
-    const SemiAxes& ax = s.semi_axes();
-    return Eigen::Vector3d(0.5 * (ax[0] + ax[1]), 0.5 * (ax[2] + ax[3]), 0.5 * (ax[4] + ax[5]));
-  };
-  const Eigen::Matrix3d m = p.a.rotation * mean_axes(a).asDiagonal() * p.a.rotation.transpose() +
-                            p.b.rotation * mean_axes(b).asDiagonal() * p.b.rotation.transpose();
-  // (M^2)^-1 d by two solves with the SPD M (LDLT-free: M is 3x3 SPD, use the adjugate).
-  const Eigen::Matrix3d mi = m.inverse();
-  return mi * (mi * p.d);
+  const Eigen::Matrix3d& r = p.r;
+  const Eigen::Vector3d db = r.transpose() * p.d;  // d in B's frame; B faces -d
+  const SemiAxes& x = a.semi_axes();
+  const SemiAxes& y = b.semi_axes();
+  const Eigen::Vector3d ma(x[p.d[0] >= 0.0 ? 0 : 1], x[p.d[1] >= 0.0 ? 2 : 3], x[p.d[2] >= 0.0 ? 4 : 5]);
+  const Eigen::Vector3d mb(y[db[0] <= 0.0 ? 0 : 1], y[db[1] <= 0.0 ? 2 : 3], y[db[2] <= 0.0 ? 4 : 5]);
+  // M_ij = ma_i delta_ij + sum_k r_ik mb_k r_jk (symmetric: six entries).
+  const Eigen::Vector3d r0 = r.row(0).transpose().cwiseProduct(mb);
+  const Eigen::Vector3d r1 = r.row(1).transpose().cwiseProduct(mb);
+  const Eigen::Vector3d r2 = r.row(2).transpose().cwiseProduct(mb);
+  double m00 = ma[0] + r0.dot(r.row(0)), m11 = ma[1] + r1.dot(r.row(1)), m22 = ma[2] + r2.dot(r.row(2));
+  double m01 = r0.dot(r.row(1)), m02 = r0.dot(r.row(2)), m12 = r1.dot(r.row(2));
+  const double scale = 1.0 / (m00 + m11 + m22);
+  m00 *= scale, m11 *= scale, m22 *= scale, m01 *= scale, m02 *= scale, m12 *= scale;
+  Eigen::Matrix3d adj;
+  adj(0, 0) = m11 * m22 - m12 * m12;
+  adj(1, 1) = m00 * m22 - m02 * m02;
+  adj(2, 2) = m00 * m11 - m01 * m01;
+  adj(0, 1) = adj(1, 0) = m02 * m12 - m01 * m22;
+  adj(0, 2) = adj(2, 0) = m01 * m12 - m02 * m11;
+  adj(1, 2) = adj(2, 1) = m01 * m02 - m00 * m12;
+  return adj * (adj * p.d);
 }
 
-/// The solver core. `dense` is the secondary (fallback) mode: ten times the iteration cap and, on
+/// The posed pair in A's body frame: R from the relative quaternion conj(q_A) q_B (rotation_of
+/// normalises it), d = R_A^T (c_B - c_A) relative to c_A.
+Problem make_problem(const PolyEllipsoid& a, const Pose& pose_a, const PolyEllipsoid& b, const Pose& pose_b) {
+  Problem p;
+  p.ra = rotation_of(pose_a.orientation);
+  p.r = rotation_of(pose_a.orientation.conjugate() * pose_b.orientation);
+  p.d.noalias() = p.ra.transpose() * (pose_b.position - pose_a.position);
+  p.d_norm = p.d.norm();
+  for (int i = 0; i < 6; ++i) {
+    p.a2[i] = a.semi_axes()[i] * a.semi_axes()[i];
+    p.b2[i] = b.semi_axes()[i] * b.semi_axes()[i];
+  }
+  p.a_ellipsoid = a.kind() != ShapeKind::poly_ellipsoid;
+  p.b_ellipsoid = b.kind() != ShapeKind::poly_ellipsoid;
+  p.length = std::min(a.min_semi_axis(), b.min_semi_axis());
+  p.inverse_length = 1.0 / p.length;
+  return p;
+}
+
+/// The solver core, writing into `r` (a default-constructed result: the curvature fields are left
+/// as they are unless requested). `dense` is the secondary (fallback) mode: ten times the iteration cap and, on
 /// top of the axis starts, the best eight of 512 quasi-uniform directions (a Fibonacci lattice),
 /// all refined, the smallest converged minimum kept.
-ContactResult solve_support_contact(const PolyEllipsoid& a, const Pose& pose_a, const PolyEllipsoid& b,
-                                    const Pose& pose_b, const ContactOptions& options, bool dense) {
-  Problem p;
-  const Eigen::Quaterniond qa = pose_a.orientation.normalized();
-  const Eigen::Quaterniond qb = pose_b.orientation.normalized();
-  p.a = make_body(a, qa);
-  p.b = make_body(b, qb);
-  p.d = pose_b.position - pose_a.position;
-  p.length = std::min(a.min_semi_axis(), b.min_semi_axis());
+void solve_support_contact(const PolyEllipsoid& a, const Pose& pose_a, const PolyEllipsoid& b, const Pose& pose_b,
+                           const ContactOptions& options, bool dense, ContactResult& r) {
+  const Problem p = make_problem(a, pose_a, b, pose_b);
   const double tol = std::max(options.relative_tolerance, 0.0);
   const int max_iterations = std::max(options.max_iterations, 1) * (dense ? 10 : 1);
   // Round-off floor of the tangential gradient (relative): the support points carry ~eps of the
   // larger body size and of |d|.
   const double floor_residual =
       std::max(tol, 64.0 * std::numeric_limits<double>::epsilon() *
-                        (p.d.norm() + a.max_semi_axis() + b.max_semi_axis()) / p.length);
+                        (p.d_norm + a.max_semi_axis() + b.max_semi_axis()) * p.inverse_length);
 
-  // Starts, in order: the warm start, else the better of the centre line and the scaled centre line.
-  Eigen::Vector3d start = Eigen::Vector3d::UnitZ();
-  double unused = 0.0;
-  bool have_start = false;
-  if (options.initial_normal != nullptr && finite(*options.initial_normal))
-    have_start = safe_direction(*options.initial_normal, start, unused);
-  if (!have_start) {
-    Eigen::Vector3d line, scaled;
-    if (safe_direction(p.d, line, unused)) {
-      start = line;
-      have_start = true;
-      if (safe_direction(scaled_centre_line(a, p, b), scaled, unused) && objective(p, scaled) < objective(p, line))
-        start = scaled;
-    }
-  }
-
+  // Starts, in order: the warm start (rotated into A's frame), else the scaled centre line. The
+  // start is evaluated here and Newton continues from that evaluation.
   LocalResult best, run;
   int iterations = 0;
   bool have_best = false;
+  bool have_start = false;
+  Eigen::Vector3d start;
+  if (options.initial_normal != nullptr && finite(*options.initial_normal) &&
+      start_direction(p.ra.transpose() * *options.initial_normal, start)) {
+    evaluate(p, start, best.x);
+    have_start = true;
+  }
+  Eigen::Vector3d line;
+  const bool have_line = start_direction(p.d, line);
+  if (!have_start && have_line) {
+    // The scaled centre line alone: comparing it with the plain centre line cost one evaluation
+    // per query and paid back less (measured: 5.4 -> 4.4 evaluations per prolate query, the same
+    // Newton iterations). The centre line is still among the multi-start directions.
+    Eigen::Vector3d scaled;
+    if (!start_direction(scaled_centre_line(a, p, b), scaled)) scaled = line;
+    evaluate(p, scaled, best.x);
+    have_start = true;
+  }
   if (have_start) {
-    newton(p, start, tol, max_iterations, floor_residual, best);
+    newton(p, tol, max_iterations, floor_residual, best);
     iterations += best.iterations;
     have_best = std::isfinite(best.x.f);
   }
@@ -413,16 +540,17 @@ ContactResult solve_support_contact(const PolyEllipsoid& a, const Pose& pose_a, 
       }
       count = kept;
     }
+    // In A's frame A's axes are the unit vectors and B's are the columns of R.
     for (int k = 0; k < 3; ++k) {
-      starts[count++] = p.a.rotation.col(k);
-      starts[count++] = -p.a.rotation.col(k);
-      starts[count++] = p.b.rotation.col(k);
-      starts[count++] = -p.b.rotation.col(k);
+      starts[count++] = Eigen::Vector3d::Unit(k);
+      starts[count++] = -Eigen::Vector3d::Unit(k);
+      starts[count++] = p.r.col(k);
+      starts[count++] = -p.r.col(k);
     }
-    Eigen::Vector3d line;
-    if (safe_direction(p.d, line, unused)) starts[count++] = line;
+    if (have_line) starts[count++] = line;
     for (int i = 0; i < count; ++i) {
-      newton(p, starts[i], tol, max_iterations, floor_residual, run);
+      evaluate(p, starts[i], run.x);
+      newton(p, tol, max_iterations, floor_residual, run);
       iterations += run.iterations;
       if (!std::isfinite(run.x.f)) continue;
       const bool better = !have_best || (run.converged && !best.converged) ||
@@ -435,36 +563,42 @@ ContactResult solve_support_contact(const PolyEllipsoid& a, const Pose& pose_a, 
     }
   }
 
-  ContactResult r;
   if (!have_best) {
     r = conservative_result(a, pose_a, b, pose_b);
     r.iterations = iterations;
-    return r;
+    return;
   }
   const Point& x = best.x;
   r.penetration = x.f;
   r.overlap = x.f > 0.0;
-  r.normal = x.n;
-  r.witness_a = pose_a.position + p.a.rotation * x.sa.point;
-  r.witness_b = pose_b.position + p.b.rotation * x.sb.point;
+  r.normal.noalias() = p.ra * x.n;
+  r.witness_a.noalias() = p.ra * x.sa.point;
+  r.witness_a += pose_a.position;
+  // s_B(-n) in the world: R_A (R s'_B), and relative to c_B, so that B's witness keeps its digits.
+  const Eigen::Vector3d sb_a = p.r * x.sb.point;
+  r.witness_b.noalias() = p.ra * sb_a;
+  r.witness_b += pose_b.position;
   r.contact_point = 0.5 * (r.witness_a + r.witness_b);
   r.iterations = iterations;
   r.residual = best.residual;
   r.status = best.converged ? ContactStatus::converged : ContactStatus::not_converged;
   if (options.compute_curvatures) {
-    r.curvature_a = world_curvatures(a, qa, x.sa.point);
-    r.curvature_b = world_curvatures(b, qb, x.sb.point);
+    r.curvature_a = world_curvatures(a, p.ra, x.sa.point);
+    r.curvature_b = world_curvatures(b, Eigen::Matrix3d(p.ra * p.r), x.sb.point);
   }
-  return r;
 }
 
 bool all_finite(const ContactResult& r) {
-  return std::isfinite(r.penetration) && finite(r.normal) && finite(r.witness_a) && finite(r.witness_b) &&
-         finite(r.contact_point) && std::isfinite(r.residual) && std::isfinite(r.curvature_a.kappa_max) &&
-         std::isfinite(r.curvature_a.kappa_min) && std::isfinite(r.curvature_b.kappa_max) &&
-         std::isfinite(r.curvature_b.kappa_min) && finite(r.curvature_a.direction_max) &&
-         finite(r.curvature_b.direction_max) && finite(r.curvature_a.direction_min) &&
-         finite(r.curvature_b.direction_min);
+  // 0 * x is 0 for every finite x and NaN for an infinity or a NaN, so the sum of the products is
+  // 0 exactly when every field is finite: one test instead of 29 branches (a sum of the fields
+  // themselves could overflow).
+  const auto z = [](const Eigen::Vector3d& v) { return 0.0 * v[0] + 0.0 * v[1] + 0.0 * v[2]; };
+  const double probe = 0.0 * r.penetration + z(r.normal) + z(r.witness_a) + z(r.witness_b) + z(r.contact_point) +
+                       0.0 * r.residual + 0.0 * r.curvature_a.kappa_max + 0.0 * r.curvature_a.kappa_min +
+                       0.0 * r.curvature_b.kappa_max + 0.0 * r.curvature_b.kappa_min + z(r.curvature_a.direction_max) +
+                       z(r.curvature_b.direction_max) + z(r.curvature_a.direction_min) +
+                       z(r.curvature_b.direction_min);
+  return probe == 0.0;
 }
 }  // namespace
 
@@ -558,10 +692,11 @@ ContactResult contact_analytic(const PolyEllipsoid& a, const Pose& pose_a, const
       r.curvature_b = {kb, kb, t1, t2};
     }
   } else {
-    r = solve_support_contact(a, pose_a, b, pose_b, options, false);
+    solve_support_contact(a, pose_a, b, pose_b, options, false, r);
     if (r.status != ContactStatus::converged) {
       // Fallback 1: dense starts, ten times the iteration cap.
-      ContactResult second = solve_support_contact(a, pose_a, b, pose_b, options, true);
+      ContactResult second;
+      solve_support_contact(a, pose_a, b, pose_b, options, true, second);
       second.iterations += r.iterations;
       if (second.status == ContactStatus::converged && all_finite(second)) {
         second.status = ContactStatus::fallback_used;

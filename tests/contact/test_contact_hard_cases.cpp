@@ -404,7 +404,11 @@ TEST(ContactHardCases, WarmStartGivesTheSameAnswerInFewerIterations) {
         previous = warm.normal;
       }
     }
-  EXPECT_LT(2 * warm_iterations, cold_iterations) << "warm " << warm_iterations << " cold " << cold_iterations;
+  // The cold start (the facing-octant scaled centre line) already lands within ~1e-2 of the
+  // normal, so the saving is below the 2x measured with the older mean-axes start: measured
+  // warm 990, cold 1910 iterations here (1.93x). 1.5x keeps the assertion meaningful (a warm start
+  // that did not help would give 1x) with room for platform round-off in the iteration counts.
+  EXPECT_LT(3 * warm_iterations, 2 * cold_iterations) << "warm " << warm_iterations << " cold " << cold_iterations;
 }
 
 TEST(ContactHardCases, AWrongWarmStartStillGivesTheGlobalMinimum) {
