@@ -14,6 +14,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include <time.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -30,6 +32,14 @@ namespace {
 using namespace grainpack;
 using Eigen::Quaterniond;
 using Eigen::Vector3d;
+
+/// CPU seconds of this process (all threads). On a shared machine the wall time of a run depends
+/// on what else runs; the CPU time much less, so the tables give both.
+double process_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
 
 std::string env(const char* name, const std::string& fallback) {
   const char* v = std::getenv(name);
@@ -117,10 +127,15 @@ void BM_PeerScene(benchmark::State& state) {
   const std::uint64_t steps = std::stoull(env("DEM_STEPS", "4209"));
   for (auto _ : state) {
     DemSystem sys(init.packing, peer_scene(friction, threads, rmean), box(init.width));
+    const double cpu0 = process_cpu_seconds();
     sys.step(steps);
+    const double cpu = process_cpu_seconds() - cpu0;
     const DemTimings& t = sys.timings();
     state.SetIterationTime(t.total);
     state.counters["particle_steps_per_s"] = double(n) * double(steps) / t.total;
+    state.counters["cpu_s"] = cpu;
+    state.counters["wall_s"] = t.total;
+    state.counters["particle_steps_per_cpu_s"] = double(n) * double(steps) / cpu;
     state.counters["forces_s"] = t.forces;
     state.counters["neighbour_s"] = t.neighbour;
     state.counters["integrate_s"] = t.integrate;
@@ -166,10 +181,14 @@ void BM_ShapeCost(benchmark::State& state) {
   s.rest.max_time = 2.0;  // fixed simulated time: the fall and the first impacts
   s.rest.kinetic_ratio = 1e-30;  // never "at rest" before max_time
   for (auto _ : state) {
+    const double cpu0 = process_cpu_seconds();
     const DepositionResult r = run_deposition(s);
+    const double cpu = process_cpu_seconds() - cpu0;
     state.SetIterationTime(r.timings.total);
     const double ps = double(r.steps) * double(r.packing.size());
     state.counters["particle_steps_per_s"] = ps / r.timings.total;
+    // Includes placement and the rest checks (small next to the time loop).
+    state.counters["particle_steps_per_cpu_s"] = ps / cpu;
     state.counters["steps"] = double(r.steps);
     state.counters["dt"] = r.time_step;
     state.counters["contacts"] = double(r.contacts.size());

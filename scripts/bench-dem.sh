@@ -5,13 +5,18 @@
 #     quick (default): peer scene N = 1000 (1 thread; 1 thread frictionless), shape costs, safety factors
 #     medium:          also N = 5000 (1 and 2 threads, frictionless)
 #     full:            also N = 20000 (1 and 2 threads, frictionless)
-#   SKIP_RUN=1 only regenerates docs/dem.md from the outputs of the last run.
+#   SKIP_RUN=1 only regenerates docs/dem.md from the outputs of the last run; NO_BUILD=1 uses the
+#   bench binary as built.
 #
 # Needs python3 (the peers' gen_assembly.py / analyze.py) and, for the side-by-side figures,
 # LIGGGHTS from Debian (apt-get install liggghts; never a grainpack dependency).
 # Environment: BUILD (default build-dem), PEERS (default /work/shared/peers/dem).
 set -eu
 mode=${1:-quick}
+# Idle OpenMP threads sleep at barriers instead of spinning: on a shared machine a spinning
+# thread burns the time slice its descheduled partner needs (2-thread runs were 10x slower than
+# 1-thread under load with the default policy). Costs a futex wake per barrier on an idle machine.
+export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${BUILD:-$root/build-dem}
 peers=${PEERS:-/work/shared/peers/dem}
@@ -20,32 +25,40 @@ out=$runs/bench
 mkdir -p "$out" "$runs/init"
 
 case $mode in
-  quick) sizes="1000"; filter='BM_PeerScene/N:1000/' ;;
-  medium) sizes="1000 5000"; filter='BM_PeerScene/N:(1000|5000)/' ;;
-  full) sizes="1000 5000 20000"; filter='BM_PeerScene/' ;;
+  quick) sizes="1000" ;;
+  medium) sizes="1000 5000" ;;
+  full) sizes="1000 5000 20000" ;;
   *) echo "usage: $0 [quick|medium|full]"; exit 2 ;;
 esac
 if [ "${SKIP_RUN:-0}" = 0 ]; then
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DGRAINPACK_BUILD_BENCH=ON >/dev/null
-cmake --build "$build" --target bench_dem_deposition -j2 >/dev/null
+if [ "${NO_BUILD:-0}" = 0 ]; then
+  cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DGRAINPACK_BUILD_BENCH=ON >/dev/null
+  cmake --build "$build" --target bench_dem_deposition -j2 >/dev/null
+fi
 for n in $sizes; do
   [ -f "$runs/init/init_N$n.csv" ] || PEER_RUNS=$runs python3 "$peers/gen_assembly.py" -n "$n" >/dev/null
 done
 
-# grainpack: the peer scene (time loop only, as LIGGGHTS' "loop time"), shapes, safety factors.
-DEM_PEER_INIT=$runs/init DEM_BENCH_OUT=$out "$build/bench/bench_dem_deposition" \
-  --benchmark_filter="$filter" --benchmark_format=json --benchmark_out="$out/peer.json" >/dev/null
+# Per N: grainpack on the peer scene (time loop only, as LIGGGHTS' "loop time"), then LIGGGHTS
+# on the same assembly and deck (1 rank) right after it, so that both see the same machine load.
+# LIGGGHTS' CPU time is measured with /usr/bin/time around the whole process, once with 4209
+# steps and once with 0 (start-up: reading, setup, final dump); the difference is its loop.
+rm -f "$out"/peer_N*.json
+for n in $sizes; do
+  DEM_PEER_INIT=$runs/init DEM_BENCH_OUT=$out "$build/bench/bench_dem_deposition" \
+    --benchmark_filter="BM_PeerScene/N:$n/" --benchmark_format=json --benchmark_out="$out/peer_N$n.json" >/dev/null
+  if command -v liggghts >/dev/null 2>&1; then
+    W=$(sed -n 's/.*"W": \([0-9.]*\),.*/\1/p' "$runs/init/init_N$n.json")
+    for steps in 4209 0; do
+      tag=N$n; [ "$steps" = 0 ] && tag=N${n}_start
+      /usr/bin/time -f "%U %S %e" -o "$out/liggghts_$tag.time" \
+        liggghts -in "$peers/liggghts/in.deposit" -var data "$runs/init/init_N$n.data" -var steps $steps -var W "$W" \
+        -var dump "$out/liggghts_$tag.dump" -log "$out/liggghts_$tag.log" -screen none
+    done
+  fi
+done
 "$build/bench/bench_dem_deposition" --benchmark_filter='BM_ShapeCost|BM_SafetyFactor' \
   --benchmark_format=json --benchmark_out="$out/other.json" >/dev/null
-
-# LIGGGHTS on the same assembly, same deck as the peer table (1 rank).
-if command -v liggghts >/dev/null 2>&1; then
-  for n in $sizes; do
-    W=$(sed -n 's/.*"W": \([0-9.]*\),.*/\1/p' "$runs/init/init_N$n.json")
-    liggghts -in "$peers/liggghts/in.deposit" -var data "$runs/init/init_N$n.data" -var steps 4209 -var W "$W" \
-      -var dump "$out/liggghts_N$n.dump" -log "$out/liggghts_N$n.log" -screen none
-  done
-fi
 fi
 
 python3 - "$out" "$runs/init" "$peers" "$root/docs/dem.md" "$mode" <<'PY'
@@ -53,7 +66,10 @@ import json, os, re, subprocess, sys, datetime, platform
 out, init, peers, doc, mode = sys.argv[1:]
 def load(f):
     with open(f) as h: return json.load(h)
-peer = load(os.path.join(out, "peer.json"))
+import glob
+peer = {"benchmarks": []}
+for f in sorted(glob.glob(os.path.join(out, "peer_N*.json")), key=lambda f: int(re.findall(r"N(\d+)", f)[-1])):
+    peer["benchmarks"] += load(f)["benchmarks"]
 other = load(os.path.join(out, "other.json"))
 def analyze(path, W, N):
     r = subprocess.run([sys.executable, os.path.join(peers, "analyze.py"), path, "--W", str(W), "--N0", str(N)],
@@ -67,6 +83,14 @@ def lig_loop(log):
     if not os.path.exists(log): return None
     m = re.findall(r"Loop time of ([0-9.eE+-]+) on", open(log).read())
     return float(m[-1]) if m else None
+def proc_cpu(f):
+    # /usr/bin/time -f "%U %S %e": user + system CPU seconds of the process
+    if not os.path.exists(f): return None
+    u, s, e = open(f).read().split()[-3:]
+    return float(u) + float(s)
+def lig_loop_cpu(n):
+    a, b = proc_cpu(os.path.join(out, "liggghts_N%d.time" % n)), proc_cpu(os.path.join(out, "liggghts_N%d_start.time" % n))
+    return a - b if a is not None and b is not None and a > b else None
 cpu = "unknown"
 try:
     cpu = [l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")][0]
@@ -76,13 +100,19 @@ L.append("# DEM deposition: benchmarks\n")
 L.append("Generated by `scripts/bench-dem.sh %s` on %s (%s, %d cores, %s), %s UTC. Do not edit by hand.\n"
          % (mode, platform.node(), cpu, os.cpu_count(), platform.platform(), datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M")))
 L.append("The machine is shared; load average when the tables were written: %.1f / %.1f / %.1f (1/5/15 min) "
-         "on 2 cores, so every timing below carries that contention (LIGGGHTS ran under the same load).\n" % os.getloadavg())
+         "on 2 cores, so every timing below carries that contention (LIGGGHTS ran right after grainpack for each N, "
+         "under the same load, all under `nice -n -10`). Wall-clock rates then mostly measure how much of a core "
+         "the scheduler gave each process; the **CPU-time rates** (CPU seconds of the time loop: grainpack "
+         "`CLOCK_PROCESS_CPUTIME_ID` around `DemSystem::step`, LIGGGHTS `/usr/bin/time` user+system of a "
+         "4209-step run minus a 0-step run) are the comparable figures. Contention inflates CPU time too "
+         "(shared caches and memory bandwidth), for both codes alike.\n" % os.getloadavg())
 L.append("## Peer scene (../shared/peers/dem.md): same assembly, material, dt = 3.5639e-3 s, 4209 steps\n")
 L.append("Particle-steps/s over the time loop (grainpack: `DemSystem::step`; LIGGGHTS: its `Loop time`). "
          "phi_clip and CN from the peers' `analyze.py` on both final states. The LIGGGHTS columns are always its "
          "frictional run (the peer deck); the frictionless grainpack row shows what switching friction off saves.\n")
-L.append("| N | threads | friction | grainpack p-steps/s | LIGGGHTS p-steps/s | ratio | phi_clip gp / LIG | CN gp / LIG | forces / neighbour / integrate s |")
-L.append("|---|---|---|---|---|---|---|---|---|")
+L.append("| N | threads | friction | grainpack p-steps/CPU-s | LIGGGHTS p-steps/CPU-s | ratio (CPU) | grainpack p-steps/s wall | LIGGGHTS p-steps/s wall | ratio (wall) | phi_clip gp / LIG | CN gp / LIG | forces / neighbour / integrate s (wall) |")
+L.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
+wall1 = {}
 for b in peer["benchmarks"]:
     if b.get("error_occurred"): 
         L.append("| %s | error: %s |" % (b["name"], b.get("error_message", ""))); continue
@@ -90,29 +120,47 @@ for b in peer["benchmarks"]:
     n, t, fr = int(m.group(1)), int(m.group(2)), int(m.group(3))
     W = json.load(open(os.path.join(init, "init_N%d.json" % n)))["W"]
     gp = analyze(os.path.join(out, "grainpack_N%d_t%d%s.csv" % (n, t, "" if fr else "_frictionless")), W, n)
-    lrate, lig = None, {}
+    lrate, lcpu, lig = None, None, {}
     loop = lig_loop(os.path.join(out, "liggghts_N%d.log" % n))
     if loop: lrate = n * 4209 / loop
+    lc = lig_loop_cpu(n)
+    if lc: lcpu = n * 4209 / lc
     ld = os.path.join(out, "liggghts_N%d.dump" % n)
     if os.path.exists(ld): lig = analyze(ld, W, n)
     rate = b["particle_steps_per_s"]
+    crate = b.get("particle_steps_per_cpu_s")
+    if fr: wall1[(n, t)] = b.get("wall_s")
     def g(d, k):
         v = d.get(k); return "%.3f" % v if isinstance(v, (int, float)) else "-"
-    L.append("| %d | %d | %s | %.3g | %s | %s | %s / %s | %s / %s | %.1f / %.1f / %.1f |" % (
-        n, t, "yes" if fr else "no", rate, "%.3g" % lrate if lrate else "-", "%.2f" % (rate / lrate) if lrate else "-",
+    def r(a, b): return "%.2f" % (a / b) if a and b else "-"
+    def s3(v): return "%.3g" % v if v else "-"
+    L.append("| %d | %d | %s | %s | %s | %s | %.3g | %s | %s | %s / %s | %s / %s | %.1f / %.1f / %.1f |" % (
+        n, t, "yes" if fr else "no", s3(crate), s3(lcpu), r(crate, lcpu) if t == 1 else "-", rate, s3(lrate), r(rate, lrate),
         g(gp, "phi_clip"), g(lig, "phi_clip"), g(gp, "CN"), g(lig, "CN"), b["forces_s"], b["neighbour_s"], b["integrate_s"]))
 L.append("")
+L.append("CPU-time ratios are given for one thread only (with two threads the CPU time is the sum over both). "
+         "Two threads vs one (frictional, wall-clock speed-up of the time loop; meaningful only when the second "
+         "core was free, see the load above):\n")
+L.append("| N | wall 1 thread s | wall 2 threads s | speed-up |")
+L.append("|---|---|---|---|")
+for (n, t), w in sorted(wall1.items()):
+    if t == 2 and (n, 1) in wall1 and w:
+        L.append("| %d | %.1f | %.1f | %.2f |" % (n, wall1[(n, 1)], w, wall1[(n, 1)] / w))
+L.append("")
 L.append("## Cost per shape (%s particles of the spec sizes, the first 2 s of a deposition, E = 1e7 Pa)\n" % os.environ.get("DEM_SHAPE_COUNT", "300"))
-L.append("| shape | particle-steps/s | relative cost vs sphere | steps | dt s | contacts at end | narrow-phase queries |")
-L.append("|---|---|---|---|---|---|---|")
+L.append("| shape | particle-steps/s wall | particle-steps/CPU-s | relative cost vs sphere (CPU) | steps | dt s | contacts at end | narrow-phase queries |")
+L.append("|---|---|---|---|---|---|---|---|")
 sph = None
 for b in other["benchmarks"]:
     if not b["name"].startswith("BM_ShapeCost"): continue
     r = b["particle_steps_per_s"]
-    if sph is None: sph = r
-    L.append("| %s | %.3g | %.2f | %d | %.3g | %d | %d |" % (b.get("label", "?"), r, sph / r, b["steps"], b["dt"], b["contacts"], b["narrow_queries"]))
+    c = b.get("particle_steps_per_cpu_s", r)
+    if sph is None: sph = c
+    L.append("| %s | %.3g | %.3g | %.2f | %d | %.3g | %d | %d |" % (b.get("label", "?"), r, c, sph / c, b["steps"], b["dt"], b["contacts"], b["narrow_queries"]))
 L.append("")
 L.append("## What accuracy costs: time-step safety factor (dt = f T_R)\n")
+L.append("The full accuracy study (safety factor and contact-solver tolerance vs restitution, energy, phi, Z and "
+         "cost) is in [dem-accuracy.md](dem-accuracy.md); the short table below is kept as a quick check.\n")
 L.append("Two-body sphere impact (r = 1 m, 2 m/s, E = 1e7 Pa): restitution error for e = 0.5, energy error for e = 1. "
          "Small periodic bed (250 spheres, d = 1 cm, 5 d wide, mu = 0.5): phi in the central slab, Z, wall time of the deposition.\n")
 L.append("| f | restitution error | energy error (e = 1) | phi | Z | wall s | stable |")

@@ -1,6 +1,7 @@
 #include "grainpack/dem/simulation.hpp"
 
 #include "dem_state.hpp"
+#include "reorder.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -18,6 +19,12 @@ namespace {
 
 /// Steps between energy-growth checks (each check is one measuring force pass, ~free).
 constexpr std::uint64_t kEnergyCheckInterval = 100;
+
+/// Neighbour-list rebuilds between two spatial re-sorts of the particle arrays. A rebuild happens
+/// when some particle moved half the skin; after ~10 of them the fastest particles have crossed a
+/// Morton cell (one mean diameter) and the order starts to decay. A re-sort costs about one
+/// rebuild (a sort of n keys and a move of every array), so every 8th is cheap.
+constexpr std::uint64_t kReorderEveryBuilds = 8;
 
 ContactConstants constants(const Material& m, double friction, double rolling) {
   ContactConstants c;
@@ -113,6 +120,11 @@ DemSystem::DemSystem(const Packing& initial, const DemScene& scene, const DemBou
     s.dt = scene.accuracy.safety_factor * s.t_rayleigh;
   }
 
+  // Spatial order of the arrays from the start (the input order is arbitrary).
+  slot_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) slot_[i] = std::uint32_t(i);
+  order_cell_ = 2.0 * r_mean;
+
   // Broad phase.
   s.search = make_cell_hierarchy_search();
   s.margin = 0.5 * scene.accuracy.skin * r_mean;
@@ -133,6 +145,7 @@ DemSystem::DemSystem(const Packing& initial, const DemScene& scene, const DemBou
   s.counters.assign(std::size_t(s.threads), ContactCounters{});
 
   stepper_ = detail::make_dem_stepper(scene.effects, s.all_spheres);
+  maybe_reorder(true);
 
   // Initial forces (the first half kick needs them): a pass with dt = 0 leaves the history as is.
   stepper_->prime(s);
@@ -154,6 +167,7 @@ void DemSystem::step(std::uint64_t count) {
   for (std::uint64_t k = 0; k < count; ++k) {
     const bool measure = (s.steps + 1) % kEnergyCheckInterval == 0;
     stepper_->advance(s, measure);
+    maybe_reorder(false);
     for (auto& t : s.tally) {
       s.budget.dissipated_damping += t.damping;
       s.budget.dissipated_friction += t.friction;
@@ -188,6 +202,16 @@ void DemSystem::step(std::uint64_t count) {
   s.timings.total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+void DemSystem::maybe_reorder(bool force) {
+  auto& s = *state_;
+  if (!force && s.timings.neighbour_builds < builds_at_reorder_ + kReorderEveryBuilds) return;
+  // Only right after a rebuild (or before the first): the candidate list is then renumbered
+  // with the particles and stays valid, so the re-sort costs no extra rebuild.
+  builds_at_reorder_ = s.timings.neighbour_builds;
+  detail::permute_particles(s, detail::morton_order(s.x, order_cell_), slot_);
+  if (auto* listener = dynamic_cast<detail::PermutationListener*>(stepper_.get())) listener->particles_permuted();
+}
+
 double DemSystem::time() const { return state_->time; }
 double DemSystem::time_step() const { return state_->dt; }
 double DemSystem::rayleigh_time() const { return state_->t_rayleigh; }
@@ -210,13 +234,14 @@ void DemSystem::set_gravity(const Vec3& g) {
 }
 
 void DemSystem::set_velocity(std::size_t i, const Vec3& v) {
-  external_change([&] { state_->v.at(i) = v; });
+  external_change([&] { state_->v[slot_.at(i)] = v; });
 }
 
 void DemSystem::set_angular_velocity(std::size_t i, const Vec3& w) {
   external_change([&] {
     auto& s = *state_;
-    s.w.at(i) = w;
+    i = slot_.at(i);
+    s.w[i] = w;
     // L = R I R^T w with R the principal frame.
     s.L[i] = s.q[i] * (s.inertia[i].cwiseProduct(s.q[i].conjugate() * w));
   });
@@ -224,20 +249,22 @@ void DemSystem::set_angular_velocity(std::size_t i, const Vec3& w) {
 
 Pose DemSystem::pose(std::size_t i) const {
   const auto& s = *state_;
-  const Quat qs = (s.q.at(i) * s.q_pb[i].conjugate()).normalized();
+  i = slot_.at(i);
+  const Quat qs = (s.q[i] * s.q_pb[i].conjugate()).normalized();
   return Pose(s.x[i] - qs * s.c_body[i], qs);
 }
-Vec3 DemSystem::centroid(std::size_t i) const { return state_->x.at(i); }
-Vec3 DemSystem::velocity(std::size_t i) const { return state_->v.at(i); }
-Vec3 DemSystem::angular_velocity(std::size_t i) const { return state_->w.at(i); }
+Vec3 DemSystem::centroid(std::size_t i) const { return state_->x[slot_.at(i)]; }
+Vec3 DemSystem::velocity(std::size_t i) const { return state_->v[slot_.at(i)]; }
+Vec3 DemSystem::angular_velocity(std::size_t i) const { return state_->w[slot_.at(i)]; }
 Vec3 DemSystem::angular_momentum(std::size_t i) const {
   const auto& s = *state_;
-  if (s.all_spheres) return s.inertia.at(i)[0] * s.w[i];
-  return s.L.at(i);
+  i = slot_.at(i);
+  if (s.all_spheres) return s.inertia[i][0] * s.w[i];
+  return s.L[i];
 }
-Quat DemSystem::principal_orientation(std::size_t i) const { return state_->q.at(i); }
-double DemSystem::mass(std::size_t i) const { return state_->mass.at(i); }
-Vec3 DemSystem::force(std::size_t i) const { return state_->f.at(i); }
+Quat DemSystem::principal_orientation(std::size_t i) const { return state_->q[slot_.at(i)]; }
+double DemSystem::mass(std::size_t i) const { return state_->mass[slot_.at(i)]; }
+Vec3 DemSystem::force(std::size_t i) const { return state_->f[slot_.at(i)]; }
 
 EnergyBudget DemSystem::energy() {
   auto& s = *state_;
@@ -287,8 +314,15 @@ std::vector<ContactRecord> DemSystem::contacts() const {
   std::vector<ContactRecord> out;
   DissipationTally t;
   stepper_->inspect(s, t, &out);
-  // Pairs come first in the pass, then walls interleaved per particle: sort walls after pairs.
-  std::stable_partition(out.begin(), out.end(), [](const ContactRecord& r) { return r.wall < 0; });
+  // Pairs first, then walls; within each by ids (the internal order is spatial and changes
+  // during a run, the ids do not).
+  std::sort(out.begin(), out.end(), [](const ContactRecord& a, const ContactRecord& b) {
+    const bool wa = a.wall >= 0, wb = b.wall >= 0;
+    if (wa != wb) return wb;
+    if (a.id_a != b.id_a) return a.id_a < b.id_a;
+    if (a.id_b != b.id_b) return a.id_b < b.id_b;
+    return a.wall < b.wall;
+  });
   return out;
 }
 
@@ -302,26 +336,38 @@ std::size_t DemSystem::active_histories() const {
 
 std::optional<Vec3> DemSystem::pair_history(std::size_t i, std::size_t j) const {
   const auto& s = *state_;
-  if (i > j) std::swap(i, j);
-  for (std::size_t p = 0; p < s.pi.size(); ++p)
-    if (s.pi[p] == i && s.pj[p] == j) {
-      if (p < s.shear.size()) return s.shear[p];
-      return Vec3::Zero();
-    }
+  if (i >= s.n || j >= s.n) return std::nullopt;
+  // Stored from the lower to the higher slot; reported from the lower to the higher packing index.
+  std::size_t a = slot_[std::min(i, j)], b = slot_[std::max(i, j)];
+  const double sign = a < b ? 1.0 : -1.0;
+  if (a > b) std::swap(a, b);
+  const auto key = (std::uint64_t(a) << 32) | b;
+  std::size_t lo = 0, hi = s.pi.size();
+  while (lo < hi) {  // pairs are sorted by (i, j)
+    const std::size_t mid = (lo + hi) / 2;
+    if (((std::uint64_t(s.pi[mid]) << 32) | s.pj[mid]) < key) lo = mid + 1; else hi = mid;
+  }
+  if (lo < s.pi.size() && s.pi[lo] == a && s.pj[lo] == b) {
+    if (lo < s.shear.size()) return Vec3(sign * s.shear[lo]);
+    return Vec3::Zero();
+  }
   return std::nullopt;
 }
 
 std::optional<Vec3> DemSystem::wall_history(std::size_t i, int wall) const {
   const auto& s = *state_;
   if (wall < 0 || wall >= s.walls || i >= s.n) return std::nullopt;
-  return s.wall_shear[i * std::size_t(s.walls) + std::size_t(wall)];
+  return s.wall_shear[std::size_t(slot_[i]) * std::size_t(s.walls) + std::size_t(wall)];
 }
 
 Packing DemSystem::packing() const {
   const auto& s = *state_;
   Packing p;
   p.reserve(s.n);
-  for (std::size_t i = 0; i < s.n; ++i) p.add(s.ids[i], s.names[i], s.shapes[i], pose(i));
+  for (std::size_t e = 0; e < s.n; ++e) {
+    const std::size_t i = slot_[e];
+    p.add(s.ids[i], s.names[i], s.shapes[i], pose(e));
+  }
   p.domain = s.boundary.domain;
   return p;
 }

@@ -3,6 +3,7 @@
 // the loops asks which physics is on.
 
 #include "dem_state.hpp"
+#include "reorder.hpp"
 
 #include "grainpack/geometry/contact.hpp"
 
@@ -22,11 +23,57 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+/// sin and cos of x. A time step turns a particle by far less than 0.05 rad, where the Taylor
+/// series to x^7 / x^8 are exact to round-off (next terms < 0.05^9/9! = 5e-18 relative); libm's
+/// sincos costs several times more and was ~4 % of a sphere deposition.
+inline void sin_cos(double x, double& s, double& c) {
+  if (std::abs(x) < 0.05) {
+    // Horner form with the reciprocal factorial ratios as constants (no divisions).
+    constexpr double s3 = 1.0 / 6.0, s5 = 1.0 / 20.0, s7 = 1.0 / 42.0;
+    constexpr double c2 = 0.5, c4 = 1.0 / 12.0, c6 = 1.0 / 30.0, c8 = 1.0 / 56.0;
+    const double x2 = x * x;
+    s = x * (1.0 - x2 * s3 * (1.0 - x2 * s5 * (1.0 - x2 * s7)));
+    c = 1.0 - x2 * c2 * (1.0 - x2 * c4 * (1.0 - x2 * c6 * (1.0 - x2 * c8)));
+  } else {
+    s = std::sin(x);
+    c = std::cos(x);
+  }
+}
+
+/// Restores |q| = 1. A step changes |q|^2 by round-off only (products of unit quaternions), where
+/// one Newton step for 1/sqrt(n2) (1.5 - 0.5 n2) is exact to O((n2 - 1)^2): no sqrt, no division.
+inline void renormalize(Quat& q) {
+  const double n2 = q.squaredNorm();
+  q.coeffs() *= std::abs(n2 - 1.0) < 1e-6 ? 1.5 - 0.5 * n2 : 1.0 / std::sqrt(n2);
+}
+
+/// q <- (rotation by the angle |w| dt about w) q, for the spheres' isotropic rotation. With
+/// h = |w| dt / 2 the rotation quaternion is (cos h, (dt/2) sinc(h) w): for h < 0.05 both from
+/// their series in h^2 (exact to round-off, as in sin_cos), so no square root or division.
+inline void rotate_by(Quat& q, const Vec3& w, double dt) {
+  const double h2 = 0.25 * dt * dt * w.squaredNorm();
+  if (h2 == 0.0) return;
+  double c, sinc;
+  if (h2 < 0.0025) {
+    constexpr double s3 = 1.0 / 6.0, s5 = 1.0 / 20.0, s7 = 1.0 / 42.0;
+    constexpr double c2 = 0.5, c4 = 1.0 / 12.0, c6 = 1.0 / 30.0, c8 = 1.0 / 56.0;
+    sinc = 1.0 - h2 * s3 * (1.0 - h2 * s5 * (1.0 - h2 * s7));
+    c = 1.0 - h2 * c2 * (1.0 - h2 * c4 * (1.0 - h2 * c6 * (1.0 - h2 * c8)));
+  } else {
+    const double h = std::sqrt(h2);
+    sinc = std::sin(h) / h;
+    c = std::cos(h);
+  }
+  const Vec3 u = (0.5 * dt * sinc) * w;
+  q = Quat(c, u.x(), u.y(), u.z()) * q;
+  renormalize(q);
+}
+
 /// Rotation about body axis k by angle phi, as a quaternion.
 inline Quat axis_rotation(int k, double phi) {
-  const double h = 0.5 * phi;
-  const double s = std::sin(h);
-  Quat r(std::cos(h), 0.0, 0.0, 0.0);
+  double s, c;
+  sin_cos(0.5 * phi, s, c);
+  Quat r(c, 0.0, 0.0, 0.0);
   r.coeffs()[k] = s;  // coeffs() = (x, y, z, w)
   return r;
 }
@@ -41,7 +88,8 @@ inline void free_rotation(Quat& q, const Vec3& L_world, const Vec3& inertia, dou
   for (int s = 0; s < 5; ++s) {
     const int k = axes[s];
     const double phi = frac[s] * dt * lb[k] / inertia[k];
-    const double c = std::cos(phi), sn = std::sin(phi);
+    double sn, c;
+    sin_cos(phi, sn, c);
     // body vector rotated by -phi about axis k
     const int a = (k + 1) % 3, b = (k + 2) % 3;
     const double la = lb[a], lbb = lb[b];
@@ -49,15 +97,25 @@ inline void free_rotation(Quat& q, const Vec3& L_world, const Vec3& inertia, dou
     lb[b] = -sn * la + c * lbb;
     q = q * axis_rotation(k, phi);
   }
-  q.normalize();
+  renormalize(q);
   w_world = q * lb.cwiseQuotient(inertia);
 }
 
+/// Round-robin chunk sizes of the OpenMP loops whose work varies along the spatially sorted
+/// arrays (pairs: contacts vs mere candidates; particles: the wall layers sit at the ends).
+constexpr std::size_t kPairChunk = 2048;
+constexpr std::size_t kParticleChunk = 512;
+
 template <class S, bool kSpheres>
-class Stepper final : public DemStepper {
+class Stepper final : public DemStepper, public PermutationListener {
   static constexpr bool kRotation = S::needs_rotation || !kSpheres;
 
  public:
+  void particles_permuted() override {
+    walls_stale_ = true;
+    inv_inertia_.clear();
+  }
+
   std::string name() const override {
     std::string n = kSpheres ? "spheres" : "general";
     n += "/hertz";
@@ -77,17 +135,20 @@ class Stepper final : public DemStepper {
       maybe_rebuild(s);
       const auto t2 = Clock::now();
       s.timings.neighbour += std::chrono::duration<double>(t2 - t1).count();
+      // The closing half kick is done in the per-particle pass of forces(), on the final force
+      // of each particle: one pass over the arrays fewer per step (timed as forces).
       if (measure)
-        forces<true, false>(s, s.dt, nullptr);
+        forces<true, false, true>(s, s.dt, nullptr);
       else
-        forces<false, false>(s, s.dt, nullptr);
+        forces<false, false, true>(s, s.dt, nullptr);
       s.timings.forces += seconds_since(t2);
+      if (!kick_finite_) report_non_finite(s);
     } else {
       body_forces_only(s);
+      const auto t3 = Clock::now();
+      kick(s);
+      s.timings.integrate += seconds_since(t3);
     }
-    const auto t3 = Clock::now();
-    kick(s);
-    s.timings.integrate += seconds_since(t3);
     s.time += s.dt;
     ++s.steps;
   }
@@ -117,30 +178,42 @@ class Stepper final : public DemStepper {
 
  private:
   // --- integration ------------------------------------------------------------------------------
+  // The arrays are read through raw pointers: with the vectors' own operator[] GCC reloads each
+  // data pointer from DemState after every store (it cannot rule out aliasing).
   void kick_drift(DemState& s) {
     const double dt = s.dt, h = 0.5 * dt;
     const std::size_t n = s.n;
     double max_disp2 = 0.0;
+    Vec3* __restrict x = s.x.data();
+    Vec3* __restrict v = s.v.data();
+    Vec3* __restrict w = s.w.data();
+    Vec3* __restrict L = s.L.data();
+    Quat* __restrict q = s.q.data();
+    Pose* __restrict pose = s.shape_pose.data();
+    const Vec3* __restrict f = s.f.data();
+    const Vec3* __restrict tq = s.tq.data();
+    const double* __restrict inv_mass = s.inv_mass.data();
+    const Vec3* __restrict inertia = s.inertia.data();
+    const Vec3* __restrict x0 = s.x_at_build.data();
+    const double* __restrict inv_inertia = sphere_inverse_inertia(s);
+    const Vec3* __restrict c_body = s.c_body.data();
+    const Quat* __restrict q_pb = s.q_pb.data();
 #pragma omp parallel for num_threads(s.threads) schedule(static) reduction(max : max_disp2)
     for (std::size_t i = 0; i < n; ++i) {
-      s.v[i] += (h * s.inv_mass[i]) * s.f[i];
-      s.x[i] += dt * s.v[i];
+      v[i] += (h * inv_mass[i]) * f[i];
+      x[i] += dt * v[i];
       if constexpr (kRotation) {
         if constexpr (kSpheres) {
-          s.w[i] += (h / s.inertia[i][0]) * s.tq[i];
-          const double wn = s.w[i].norm();
-          if (wn * dt > 0.0) {
-            const Quat dq(Eigen::AngleAxisd(wn * dt, s.w[i] / wn));
-            s.q[i] = (dq * s.q[i]).normalized();
-          }
+          w[i] += (h * inv_inertia[i]) * tq[i];
+          rotate_by(q[i], w[i], dt);
         } else {
-          s.L[i] += h * s.tq[i];
-          free_rotation(s.q[i], s.L[i], s.inertia[i], dt, s.w[i]);
-          const Quat qs = s.q[i] * s.q_pb[i].conjugate();
-          s.shape_pose[i] = Pose(s.x[i] - qs * s.c_body[i], qs);
+          L[i] += h * tq[i];
+          free_rotation(q[i], L[i], inertia[i], dt, w[i]);
+          const Quat qs = q[i] * q_pb[i].conjugate();
+          pose[i] = Pose(x[i] - qs * c_body[i], qs);
         }
       }
-      const double d2 = (s.x[i] - s.x_at_build[i]).squaredNorm();
+      const double d2 = (x[i] - x0[i]).squaredNorm();
       if (d2 > max_disp2) max_disp2 = d2;
     }
     if (max_disp2 > s.margin * s.margin) s.need_build = true;
@@ -150,26 +223,41 @@ class Stepper final : public DemStepper {
     const double h = 0.5 * s.dt;
     const std::size_t n = s.n;
     bool finite = true;
+    const Vec3* __restrict x = s.x.data();
+    Vec3* __restrict v = s.v.data();
+    Vec3* __restrict w = s.w.data();
+    Vec3* __restrict L = s.L.data();
+    const Quat* __restrict q = s.q.data();
+    const Vec3* __restrict f = s.f.data();
+    const Vec3* __restrict tq = s.tq.data();
+    const double* __restrict inv_mass = s.inv_mass.data();
+    const Vec3* __restrict inertia = s.inertia.data();
+    const double* __restrict inv_inertia = sphere_inverse_inertia(s);
 #pragma omp parallel for num_threads(s.threads) schedule(static) reduction(&& : finite)
     for (std::size_t i = 0; i < n; ++i) {
-      s.v[i] += (h * s.inv_mass[i]) * s.f[i];
+      v[i] += (h * inv_mass[i]) * f[i];
       if constexpr (kRotation) {
         if constexpr (kSpheres) {
-          s.w[i] += (h / s.inertia[i][0]) * s.tq[i];
+          w[i] += (h * inv_inertia[i]) * tq[i];
         } else {
-          s.L[i] += h * s.tq[i];
-          s.w[i] = s.q[i] * (s.q[i].conjugate() * s.L[i]).cwiseQuotient(s.inertia[i]);
+          L[i] += h * tq[i];
+          w[i] = q[i] * (q[i].conjugate() * L[i]).cwiseQuotient(inertia[i]);
         }
       }
-      finite = finite && s.x[i].allFinite() && s.v[i].allFinite();
+      // Summed rather than branched on: NaN or infinity anywhere makes the sum non-finite.
+      const double probe = x[i].sum() + v[i].sum();
+      finite = finite && std::isfinite(probe);
     }
-    if (!finite) {
-      for (std::size_t i = 0; i < n; ++i)
-        if (!s.x[i].allFinite() || !s.v[i].allFinite())
-          throw std::runtime_error("dem: particle id " + std::to_string(s.ids[i]) +
-                                   " has a non-finite position or velocity at t = " + std::to_string(s.time) +
-                                   " s (step " + std::to_string(s.steps) + "); reduce the time step");
-    }
+    if (!finite) report_non_finite(s);
+  }
+
+  /// Throws naming the first particle whose position or velocity is not finite (if any).
+  static void report_non_finite(const DemState& s) {
+    for (std::size_t i = 0; i < s.n; ++i)
+      if (!s.x[i].allFinite() || !s.v[i].allFinite())
+        throw std::runtime_error("dem: particle id " + std::to_string(s.ids[i]) +
+                                 " has a non-finite position or velocity at t = " + std::to_string(s.time) +
+                                 " s (step " + std::to_string(s.steps) + "); reduce the time step");
   }
 
   // --- broad phase --------------------------------------------------------------------------------
@@ -227,6 +315,46 @@ class Stepper final : public DemStepper {
     s.pshift.swap(nshift);
     s.shear.swap(nshear);
     s.prev_normal.swap(nnormal);
+    walls_stale_ = true;
+  }
+
+  // --- walls near each particle -----------------------------------------------------------------
+  // Between two builds no particle moves more than the margin (kick_drift's criterion), so a
+  // (particle, wall) with gap >= r + 2 margin at the build cannot touch before the next one: the
+  // wall loop visits only the rest (in a deposition, the few particles along the walls and the
+  // floor instead of n x walls gap tests, loads and history stores per step). Computed from
+  // x_at_build, hence valid until the next build whatever happens in between (a permutation only
+  // renumbers: recomputed then). The history of a far pair is zeroed here, as the per-step pass
+  // would have done on its first step.
+  void refresh_walls(DemState& s) {
+    walls_stale_ = false;
+    const std::size_t n = s.n;
+    const std::size_t nplanes = s.boundary.planes.size();
+    const std::size_t nw = std::size_t(s.walls);
+    wall_begin_.assign(n + 1, 0);
+    wall_list_.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      wall_begin_[i] = std::uint32_t(wall_list_.size());
+      const Vec3& xi = s.x_at_build[i];
+      const double reach = s.radius[i] + 2.0 * s.margin;
+      for (std::size_t w = 0; w < nw; ++w) {
+        double gap;
+        if (w < nplanes) {
+          const Plane& pl = s.boundary.planes[w];
+          gap = pl.normal.dot(xi) - pl.offset;
+        } else {
+          const CylinderWall& cw = *s.boundary.cylinder;
+          gap = cw.radius - std::hypot(xi.x() - cw.centre_x, xi.y() - cw.centre_y);
+        }
+        if (gap < reach) {
+          wall_list_.push_back(std::uint32_t(w));
+        } else if constexpr (S::friction) {
+          Vec3& hist = s.wall_shear[i * nw + w];
+          if (hist.x() != 0.0 || hist.y() != 0.0 || hist.z() != 0.0) hist.setZero();
+        }
+      }
+    }
+    wall_begin_[n] = std::uint32_t(wall_list_.size());
   }
 
   // --- forces ---------------------------------------------------------------------------------------
@@ -248,7 +376,10 @@ class Stepper final : public DemStepper {
     const double rs = s.radius[i] + s.radius[j];
     const double d2 = d.squaredNorm();
     if (d2 >= rs * rs) {
-      if constexpr (S::friction && !kDry) s.shear[p].setZero();
+      // Most candidates are apart and their spring already zero: test before storing, so that
+      // their cache lines stay clean.
+      if constexpr (S::friction && !kDry)
+        if (s.shear[p].x() != 0.0 || s.shear[p].y() != 0.0 || s.shear[p].z() != 0.0) s.shear[p].setZero();
       return;
     }
     ContactKinematics k;
@@ -363,8 +494,12 @@ class Stepper final : public DemStepper {
     }
   }
 
-  template <bool kMeasure, bool kDry>
-  void forces(DemState& s, double dt, std::vector<ContactRecord>* records) {
+  // flatten: the contact law and the Eigen expressions inline into the loop (GCC left
+  // evaluate_contact and some 3-vector kernels out of line: 25 % of a sphere run in calls).
+  /// kKick: also the closing half kick of the step on each particle's final force and torque
+  /// (sets kick_finite_).
+  template <bool kMeasure, bool kDry, bool kKick = false>
+  [[gnu::flatten]] void forces(DemState& s, double dt, std::vector<ContactRecord>* records) {
     const int nthreads = kDry ? 1 : s.threads;
     const std::size_t n = s.n;
     const std::size_t np = s.pi.size();
@@ -383,20 +518,29 @@ class Stepper final : public DemStepper {
       if constexpr (kRotation) std::fill(tq, tq + n, Vec3::Zero());
       DissipationTally& tally = s.tally[t];
       ContactCounters& counters = s.counters[t];
-#pragma omp for schedule(static)
+      // Chunks dealt round-robin (still a fixed assignment for a thread count, so the sums stay
+      // reproducible): the particles are in spatial order, and halves of the list would give one
+      // thread the dense bed and the other the falling column.
+#pragma omp for schedule(static, kPairChunk)
       for (std::size_t p = 0; p < np; ++p)
         pair_contact<kMeasure, kDry>(s, p, dt, f, tq, tally, counters, records);
     }
-    // 2) per particle: reduce the thread buffers, add gravity and the walls.
+    // 2) per particle: reduce the thread buffers, add gravity and the walls near it.
+    if (walls_stale_) refresh_walls(s);
     const std::size_t nplanes = s.boundary.planes.size();
     const bool cyl = s.boundary.cylinder.has_value();
     const CylinderWall cw = cyl ? *s.boundary.cylinder : CylinderWall{};
     const int wall_count = s.walls;
-#pragma omp parallel num_threads(nthreads)
+    const std::uint32_t* wall_begin = wall_begin_.data();
+    const std::uint32_t* wall_list = wall_list_.data();
+    const double h = 0.5 * s.dt;
+    const double* inv_inertia = kKick ? sphere_inverse_inertia(s) : nullptr;
+    bool finite = true;
+#pragma omp parallel num_threads(nthreads) reduction(&& : finite)
     {
       const int t = omp_get_thread_num();
       DissipationTally& tally = s.tally[t];
-#pragma omp for schedule(static)
+#pragma omp for schedule(static, kParticleChunk)
       for (std::size_t i = 0; i < n; ++i) {
         Vec3 fi = s.f[i];
         Vec3 ti = kRotation ? s.tq[i] : Vec3::Zero();
@@ -405,9 +549,12 @@ class Stepper final : public DemStepper {
           if constexpr (kRotation) ti += s.ttq[u][i];
         }
         fi += s.mass[i] * s.g;
-        for (std::size_t w = 0; w < nplanes; ++w)
-          wall_contact<kMeasure, kDry>(s, i, int(w), s.boundary.planes[w], dt, fi, ti, tally, records);
-        if (cyl) {
+        for (std::uint32_t k = wall_begin[i]; k < wall_begin[i + 1]; ++k) {
+          const std::size_t w = wall_list[k];
+          if (w < nplanes) {
+            wall_contact<kMeasure, kDry>(s, i, int(w), s.boundary.planes[w], dt, fi, ti, tally, records);
+            continue;
+          }
           // The cylinder as the tangent plane at the particle's azimuth (exact for spheres).
           Vec3 radial(s.x[i].x() - cw.centre_x, s.x[i].y() - cw.centre_y, 0.0);
           const double rho = radial.norm();
@@ -421,9 +568,41 @@ class Stepper final : public DemStepper {
           s.f[i] = fi;
           if constexpr (kRotation) s.tq[i] = ti;
         }
+        if constexpr (kKick) {
+          Vec3& vi = s.v[i];
+          vi += (h * s.inv_mass[i]) * fi;
+          if constexpr (kRotation) {
+            if constexpr (kSpheres) {
+              s.w[i] += (h * inv_inertia[i]) * ti;
+            } else {
+              s.L[i] += h * ti;
+              s.w[i] = s.q[i] * (s.q[i].conjugate() * s.L[i]).cwiseQuotient(s.inertia[i]);
+            }
+          }
+          // Summed rather than branched on: NaN or infinity anywhere makes the sum non-finite.
+          finite = finite && std::isfinite(s.x[i].sum() + vi.sum());
+        }
       }
     }
+    if constexpr (kKick) kick_finite_ = finite;
   }
+
+  /// 1 / I of each sphere (isotropic), so that the kicks multiply instead of divide; rebuilt
+  /// from DemState::inertia when empty (at the start and after a permutation).
+  const double* sphere_inverse_inertia(const DemState& s) {
+    if constexpr (kSpheres && kRotation) {
+      if (inv_inertia_.size() != s.n) {
+        inv_inertia_.resize(s.n);
+        for (std::size_t i = 0; i < s.n; ++i) inv_inertia_[i] = 1.0 / s.inertia[i][0];
+      }
+    }
+    return inv_inertia_.data();
+  }
+  std::vector<double> inv_inertia_;
+  bool kick_finite_ = true;
+  bool walls_stale_ = true;
+  std::vector<std::uint32_t> wall_begin_;  ///< per particle (n + 1): its range in wall_list_
+  std::vector<std::uint32_t> wall_list_;   ///< walls within reach of each particle at the last build
 };
 
 template <class Friction, class Damping, class Rolling>

@@ -161,8 +161,15 @@ class DemSystem {
 
  private:
   void external_change(const std::function<void()>& change);
+  /// Re-sorts the particle arrays spatially (Morton order) when due (see dem/src/reorder.hpp).
+  void maybe_reorder(bool force);
   std::unique_ptr<detail::DemState> state_;
   std::unique_ptr<detail::DemStepper> stepper_;
+  /// Index of the packing's particle i in the (spatially re-sorted) internal arrays. Every public
+  /// accessor takes the packing's index and maps it through this table.
+  std::vector<std::uint32_t> slot_;
+  std::uint64_t builds_at_reorder_ = 0;
+  double order_cell_ = 1.0;  ///< Morton cell, m (one mean diameter)
 };
 
 /// Progress of a deposition, for the stderr line.
