@@ -3,18 +3,19 @@
 //   * the restitution error of a head-on two-body impact (set e = 0.5),
 //   * the energy error of the same impact with e = 1 (|E_end - E_0| / E_0),
 //   * the budget closure of an oblique frictional impact (|balance error| / dissipated),
-//   * settled phi (central region) and Z (mean coordination, metrics module) of a small
-//     deposition, whether it settled, and its wall and CPU time.
+//   * settled phi and Z of a small deposition in a central slab (phi by point sampling of the
+//     exact shapes, Z from the DEM's own contact list), whether it settled, wall and CPU time.
 // scripts/bench-dem-accuracy.sh runs it and writes docs/dem-accuracy.md.
 
 #include "grainpack/dem/simulation.hpp"
-#include "grainpack/metrics/metrics.hpp"
 
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <ctime>
 #include <limits>
+#include <map>
+#include <random>
 #include <string>
 
 namespace grainpack {
@@ -83,9 +84,34 @@ struct BedFigures {
   bool settled = false, stable = true;
 };
 
-/// A small periodic deposition of `count` grains of `shape` (major semi-axis 5 mm, E = 1e7 Pa),
-/// analysed by the metrics module (central region: 2 diameters off the floor and the top).
-BedFigures small_bed(const std::string& shape, std::size_t count, double f, double tolerance) {
+/// Solid fraction of the slab z in [lo, hi] of a periodic box [0, w]^2 by sampling `samples`
+/// points (fixed seed) against the exact implicit surfaces; statistical error
+/// sqrt(phi (1 - phi) / samples) = 1.1e-3 for 2e5 points.
+double slab_fraction(const Packing& p, double w, double lo, double hi, int samples) {
+  std::mt19937_64 rng(12345);
+  auto u = [&] { return double(rng() >> 11) * 0x1.0p-53; };
+  int inside = 0;
+  for (int k = 0; k < samples; ++k) {
+    const Vector3d x(u() * w, u() * w, lo + u() * (hi - lo));
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      Vector3d d = x - p.poses[i].position;
+      d.x() -= w * std::round(d.x() / w);
+      d.y() -= w * std::round(d.y() / w);
+      const double r = p.shapes[i].max_semi_axis();
+      if (d.squaredNorm() > r * r) continue;
+      if (p.shapes[i].implicit(p.poses[i].orientation.conjugate() * d) <= 0.0) {
+        ++inside;
+        break;
+      }
+    }
+  }
+  return double(inside) / samples;
+}
+
+/// A small periodic deposition of `count` grains of `shape` (major semi-axis 5 mm, E = 1e7 Pa,
+/// box `width` wide). Central slab: 2 major diameters above the floor to 1 below the highest
+/// centre; Z = DEM particle-particle contacts of the particles centred in the slab.
+BedFigures small_bed(const std::string& shape, std::size_t count, double f, double tolerance, double width) {
   DemScene s;
   s.assembly.shape_name = shape;
   s.assembly.shape_ratios = shape_preset(shape).ratios;
@@ -95,7 +121,7 @@ BedFigures small_bed(const std::string& shape, std::size_t count, double f, doub
   s.assembly.seed = 7;
   s.material.young = 1e7;
   s.container.periodic_sides = true;
-  s.container.width = 0.05;
+  s.container.width = width;
   s.placement.column_fraction = 0.3;
   s.rest.max_time = 2.0;
   s.accuracy.safety_factor = f;
@@ -108,11 +134,24 @@ BedFigures small_bed(const std::string& shape, std::size_t count, double f, doub
     const DepositionResult r = run_deposition(s);
     out.wall = r.timings.total;
     out.settled = r.settled;
-    MetricsOptions mo;
-    mo.compute_voronoi = false;
-    const PackingMetrics m = compute_metrics(r.packing, mo);
-    out.phi = m.packing_fraction.packing_fraction;
-    out.z = m.coordination.mean;
+    double top = 0.0;
+    for (const auto& q : r.packing.poses) top = std::max(top, q.position.z());
+    const double d = 0.01, lo = 2.0 * d, hi = top - d;
+    if (hi > lo) {
+      out.phi = slab_fraction(r.packing, width, lo, hi, 200000);
+      std::map<std::int64_t, double> zc;
+      std::size_t in_slab = 0, ends = 0;
+      for (std::size_t i = 0; i < r.packing.size(); ++i) {
+        const double z = r.packing.poses[i].position.z();
+        zc[r.packing.ids[i]] = z;
+        in_slab += (z > lo && z < hi);
+      }
+      for (const auto& c : r.contacts) {
+        if (c.wall >= 0) continue;
+        ends += (zc[c.id_a] > lo && zc[c.id_a] < hi) + (zc[c.id_b] > lo && zc[c.id_b] < hi);
+      }
+      out.z = in_slab ? double(ends) / double(in_slab) : std::nan("");
+    }
   } catch (const std::exception&) {
     out.stable = false;
   }
@@ -144,7 +183,7 @@ void BM_SafetyFactor(benchmark::State& state) {
     double e1 = 0;
     head_on(sphere, 1.0, f, 1e-10, e1, energy_err);
     const double closure = oblique_closure(sphere, f, 1e-10);
-    const BedFigures bed = small_bed("sphere", 150, f, 1e-10);
+    const BedFigures bed = small_bed("sphere", 150, f, 1e-10, 0.05);
     report(state, bed, 0.5, e_meas, energy_err, closure);
   }
 }
@@ -162,7 +201,7 @@ void BM_ContactTolerance(benchmark::State& state) {
     double e1 = 0;
     head_on(ell, 1.0, 0.2, tol, e1, energy_err);
     const double closure = oblique_closure(ell, 0.2, tol);
-    const BedFigures bed = small_bed("oblate", 60, 0.2, tol);
+    const BedFigures bed = small_bed("oblate", 80, 0.2, tol, 0.03);
     report(state, bed, 0.5, e_meas, energy_err, closure);
   }
 }

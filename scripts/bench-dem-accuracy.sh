@@ -73,8 +73,9 @@ Columns:
 * **budget closure**: |balance error| / dissipated energy of an oblique frictional impact (mu = 0.3,
   e = 0.5, offset centres, spin) after 1 s: how well kinetic + potential + elastic + dissipated
   stay equal to the initial energy (contact_law.hpp, "Energy booking").
-* **phi, Z**: packing fraction and mean coordination number (metrics module, default central
-  region) of a small periodic deposition (major semi-axis 5 mm, E = 1e7 Pa, mu = 0.5, e = 0.5, 2 s
+* **phi, Z**: packing fraction (point sampling of the exact shapes, 2e5 points, +-0.001) and mean
+  coordination number (the DEM's contacts) in the central slab (2 diameters above the floor to
+  1 below the highest centre) of a small periodic deposition (major semi-axis 5 mm, E = 1e7 Pa, mu = 0.5, e = 0.5, 2 s
   cap); **settled**: whether the rest criterion was met before the cap.
 * **wall s / CPU s**: the deposition's time loop (wall) and the process CPU time of the deposition.
 
@@ -82,12 +83,16 @@ Columns:
 
 {table("BM_SafetyFactor", "f", lambda a: "%.2f" % (a / 100))}
 
-## Narrow-phase relative tolerance (non-spherical pairs: ellipsoids (1, 0.7, 0.5) in the impacts, 60 oblate grains in the bed), f = 0.2
+## Narrow-phase relative tolerance (non-spherical pairs: ellipsoids (1, 0.7, 0.5) in the impacts, 80 oblate grains in a 3 cm box), f = 0.2
 
 {table("BM_ContactTolerance", "tolerance", lambda a: "1e-%d" % a)}
 
 The default scene uses f = 0.2 and tolerance 1e-10 (`accuracy` in docs/scenes-dem.md).
 """
+note = os.environ.get("BENCH_NOTE", "")
+if note:
+    doc += "\nNote on this run: " + note + "\n"
+
 open(os.path.join(root, "docs", "dem-accuracy.md"), "w").write(doc)
 print("wrote docs/dem-accuracy.md")
 PY
