@@ -6,16 +6,21 @@ set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD=${BUILD:-$ROOT/build-bench}
 OUT=$BUILD/bench-contact-analytic
-cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DGRAINPACK_BUILD_BENCH=ON >/dev/null
-cmake --build "$BUILD" --target bench_contact_analytic -j2
+# BENCH_CONTACT_ANALYTIC=/path/to/bench_contact_analytic uses an already built Release benchmark.
+BENCH=${BENCH_CONTACT_ANALYTIC:-}
+if [[ -z "$BENCH" ]]; then
+  cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DGRAINPACK_BUILD_BENCH=ON >/dev/null
+  cmake --build "$BUILD" --target bench_contact_analytic -j2
+  BENCH="$BUILD/bench/bench_contact_analytic"
+fi
 mkdir -p "$OUT"
-"$BUILD/bench/bench_contact_analytic" --benchmark_min_time=0.5 \
+"$BENCH" --benchmark_min_time=0.5 \
   --benchmark_out="$OUT/contact_analytic.json" --benchmark_out_format=json
 
 MACHINE="$(lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -1), $(nproc) cores, $(. /etc/os-release && echo "$PRETTY_NAME")"
 DATE=$(date -u +"%Y-%m-%d %H:%M UTC")
 COMMIT=$(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown)
-LOAD=$(cut -d' ' -f1-3 /proc/loadavg)
+LOAD="$(cut -d' ' -f1-3 /proc/loadavg), niceness $(nice)"
 
 python3 - "$OUT/contact_analytic.json" "$ROOT/docs/contact-analytic.md" "$MACHINE" "$DATE" "$COMMIT" "$LOAD" <<'PY'
 import json, sys
