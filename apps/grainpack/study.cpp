@@ -83,6 +83,18 @@ void compute_run_metrics(GeneratorRun& run, const StudyConfig& config) {
   run.metrics_seconds = seconds_since(t0);
 }
 
+/// Metrics of both generators' packings of one shape, written next to them, and the progress line.
+void analyse_shape(ShapeStudy& s, const StudyConfig& config, const fs::path& dir) {
+  compute_run_metrics(s.mc, config);
+  compute_run_metrics(s.dem, config);
+  write_file_atomically(dir / "mc" / "metrics.json", s.mc.metrics_json.dump(1) + "\n");
+  write_file_atomically(dir / "dem" / "metrics.json", s.dem.metrics_json.dump(1) + "\n");
+  std::fprintf(stderr, "[study] %s metrics: phi mc %.4f dem %.4f, Z mc %.2f dem %.2f (%.1f + %.1f s)\n",
+               s.shape.c_str(), s.mc.metrics.packing_fraction.packing_fraction,
+               s.dem.metrics.packing_fraction.packing_fraction, s.mc.metrics.coordination.mean,
+               s.dem.metrics.coordination.mean, s.mc.metrics_seconds, s.dem.metrics_seconds);
+}
+
 }  // namespace
 
 McOptions default_study_mc() {
@@ -242,14 +254,7 @@ std::vector<ShapeStudy> reanalyze_study(const StudyConfig& requested, const fs::
       generator_seconds += run->seconds;
     }
     if (fs::exists(dir / "dem" / "contacts.csv")) s.dem.forces = read_contact_forces_csv(dir / "dem" / "contacts.csv");
-    compute_run_metrics(s.mc, config);
-    compute_run_metrics(s.dem, config);
-    write_file_atomically(dir / "mc" / "metrics.json", s.mc.metrics_json.dump(1) + "\n");
-    write_file_atomically(dir / "dem" / "metrics.json", s.dem.metrics_json.dump(1) + "\n");
-    std::fprintf(stderr, "[study] %s metrics: phi mc %.4f dem %.4f, Z mc %.2f dem %.2f (%.1f + %.1f s)\n",
-                 s.shape.c_str(), s.mc.metrics.packing_fraction.packing_fraction,
-                 s.dem.metrics.packing_fraction.packing_fraction, s.mc.metrics.coordination.mean,
-                 s.dem.metrics.coordination.mean, s.mc.metrics_seconds, s.dem.metrics_seconds);
+    analyse_shape(s, config, dir);
     results.push_back(std::move(s));
   }
   // The total is what the run would have taken: the recorded generator times plus today's metrics.
@@ -348,14 +353,7 @@ std::vector<ShapeStudy> run_study(const StudyConfig& config, const fs::path& out
                  static_cast<unsigned long long>(dr.steps), s.dem.seconds);
 
     // --- metrics --------------------------------------------------------------------------------
-    compute_run_metrics(s.mc, config);
-    compute_run_metrics(s.dem, config);
-    write_file_atomically(dir / "mc" / "metrics.json", s.mc.metrics_json.dump(1) + "\n");
-    write_file_atomically(dir / "dem" / "metrics.json", s.dem.metrics_json.dump(1) + "\n");
-    std::fprintf(stderr, "[study] %s metrics: phi mc %.4f dem %.4f, Z mc %.2f dem %.2f (%.1f + %.1f s)\n",
-                 s.shape.c_str(), s.mc.metrics.packing_fraction.packing_fraction,
-                 s.dem.metrics.packing_fraction.packing_fraction, s.mc.metrics.coordination.mean,
-                 s.dem.metrics.coordination.mean, s.mc.metrics_seconds, s.dem.metrics_seconds);
+    analyse_shape(s, config, dir);
     results.push_back(std::move(s));
   }
   write_report(config, results, output, seconds_since(t_start));
