@@ -20,6 +20,21 @@ inline DemScene bare_scene(bool gravity, bool damping, bool friction, bool walls
   return s;
 }
 
+/// Least-squares slope of v_x(t) over `seconds` of simulated time.
+inline double mean_acceleration_x(DemSystem& sys, double seconds) {
+  double st = 0, sv = 0, stt = 0, stv = 0;
+  const int n = int(seconds / sys.time_step());
+  for (int k = 0; k < n; ++k) {
+    sys.step();
+    const double t = sys.time(), v = sys.velocity(0).x();
+    st += t;
+    sv += v;
+    stt += t * t;
+    stv += t * v;
+  }
+  return (n * stv - st * sv) / (n * stt - st * st);
+}
+
 inline DemBoundary floor_only() {
   DemBoundary b;
   b.planes.push_back(Plane{Eigen::Vector3d::UnitZ(), 0.0});

@@ -159,17 +159,7 @@ double incline_acceleration(double tan_theta, double mu) {
     sys.step();
   }
   sys.step(std::uint64_t(0.5 / sys.time_step()));
-  double st = 0, sv = 0, stt = 0, stv = 0;
-  const int n = int(1.5 / sys.time_step());
-  for (int k = 0; k < n; ++k) {
-    sys.step();
-    const double t = sys.time(), v = sys.velocity(0).x();
-    st += t;
-    sv += v;
-    stt += t * t;
-    stv += t * v;
-  }
-  return (n * stv - st * sv) / (n * stt - st * st);
+  return test::mean_acceleration_x(sys, 1.5);
 }
 
 TEST(DemFriction, SlidingThresholdAtTanThetaEqualsMu) {

@@ -37,21 +37,6 @@ DemScene rolling_scene(double mu_r) {
   return s;
 }
 
-/// Least-squares slope of v_x(t) over `seconds` of simulated time.
-double mean_acceleration_x(DemSystem& sys, double seconds) {
-  double st = 0, sv = 0, stt = 0, stv = 0;
-  const int n = int(seconds / sys.time_step());
-  for (int k = 0; k < n; ++k) {
-    sys.step();
-    const double t = sys.time(), v = sys.velocity(0).x();
-    st += t;
-    sv += v;
-    stt += t * t;
-    stv += t * v;
-  }
-  return (n * stv - st * sv) / (n * stt - st * st);
-}
-
 /// The lever arm l = r - delta/2 of a sphere resting on the floor.
 double lever_arm(DemSystem& sys, double r) {
   const auto c = sys.contacts();
@@ -75,7 +60,7 @@ TEST(DemRolling, SphereRollingOnTheFloorDeceleratesAtFiveSeventhsMuRG) {
   sys.set_angular_velocity(0, Vector3d(0, v0 / l, 0));  // rolling without slip
   const EnergyBudget e0 = sys.energy();
   sys.step(std::uint64_t(0.2 / sys.time_step()));  // let the tangential spring load
-  const double a = mean_acceleration_x(sys, 0.8);
+  const double a = test::mean_acceleration_x(sys, 0.8);
   const double expected = rolling_acceleration(0.0, mu_r, r, l);
   // l / r = 0.9935 moves the closed form 0.3 % off the textbook (5/7) mu_r g.
   EXPECT_NEAR(expected, -5.0 / 7.0 * mu_r * kG, 5e-3 * 5.0 / 7.0 * mu_r * kG);
@@ -111,7 +96,7 @@ double incline_rolling(double tan_theta, double mu_r, double r, double* l_out, d
     sys.step();
   }
   sys.step(std::uint64_t(0.3 / sys.time_step()));
-  const double acc = mean_acceleration_x(sys, 1.0);
+  const double acc = test::mean_acceleration_x(sys, 1.0);
   *v_out = sys.velocity(0).x();
   *dt_out = sys.time_step();
   return acc;
