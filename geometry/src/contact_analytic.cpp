@@ -213,14 +213,36 @@ inline void add_hessian_forms(const SupportEval& e, const Eigen::Vector3d& u, co
   k22 += (e.a2.cwiseProduct(v).dot(v) - pv * pv) * e.inverse;
 }
 
-/// Orthonormal tangent basis of a unit n, continuous except across n_z = 0 sign flips
-/// (Duff et al. 2017, "Building an orthonormal basis, revisited").
-inline void tangent_basis(const Eigen::Vector3d& n, Eigen::Vector3d& t1, Eigen::Vector3d& t2) {
-  const double sign = std::copysign(1.0, n.z());
-  const double a = -1.0 / (sign + n.z());
-  const double b = n.x() * n.y() * a;
-  t1 = {1.0 + sign * n.x() * n.x() * a, sign * b, -sign * n.x()};
-  t2 = {b, sign + n.y() * n.y() * a, -n.y()};
+/// Axis of a unit n's smallest component: the tangent basis below is built from it.
+inline int tangent_axis(const Eigen::Vector3d& n) {
+  const double ax = std::abs(n.x()), ay = std::abs(n.y()), az = std::abs(n.z());
+  return ax <= ay ? (ax <= az ? 0 : 2) : (ay <= az ? 1 : 2);
+}
+
+/// Orthogonal tangent basis of a unit n without a division: with e the unit vector of axis k,
+/// t1 = e - n_k n and t2 = n x e, both orthogonal to n and to each other and both of squared length
+/// s2 = 1 - n_k^2 (>= 2/3, k being the axis of n's smallest component). The Newton step is
+/// invariant under the choice of tangent basis once the metric s2 I is accounted for (see newton());
+/// the orthonormal basis used before (Duff et al. 2017) cost a division on the critical path of
+/// every iteration.
+inline double tangent_basis(const Eigen::Vector3d& n, int k, Eigen::Vector3d& t1, Eigen::Vector3d& t2) {
+  const double nk = n[k];
+  t1 = -nk * n;
+  t1[k] += 1.0;
+  switch (k) {
+    case 0: t2 = {0.0, n.z(), -n.y()}; break;
+    case 1: t2 = {-n.z(), 0.0, n.x()}; break;
+    default: t2 = {n.y(), -n.x(), 0.0}; break;
+  }
+  return 1.0 - nk * nk;
+}
+
+/// The same basis rotated into B's frame from m = R^T n and the row k of R (R^T e): rotations
+/// preserve cross products, so R^T t1 = R^T e - n_k m and R^T t2 = m x R^T e (no matrix product).
+inline void rotated_tangent_basis(const Eigen::Vector3d& m, const Eigen::Vector3d& rk, double nk, Eigen::Vector3d& t1,
+                                  Eigen::Vector3d& t2) {
+  t1 = rk - nk * m;
+  t2 = m.cross(rk);
 }
 
 struct Problem {
@@ -232,13 +254,16 @@ struct Problem {
   double d_norm = 0.0;
   double length = 0.0;          // the smaller minimum semi-axis: the scale of every tolerance
   double inverse_length = 0.0;  // 1 / length
+  double inverse_length2 = 0.0;  // 1 / length^2
 };
 
 /// State at one unit normal (A's body frame).
 struct Point {
   Eigen::Vector3d n;
+  Eigen::Vector3d m;  // R^T n: n in B's frame
   double f = 0.0;
-  Eigen::Vector3d g;  // s_A(n) - s_B(-n), relative to c_A
+  Eigen::Vector3d g;        // s_A(n) - s_B(-n), relative to c_A
+  Eigen::Vector3d sb_in_a;  // R s'_B(-R^T n): B's support point in A's frame, relative to c_B
   SupportEval sa, sb;
 };
 
@@ -246,7 +271,7 @@ struct Point {
 /// trial point n + t T u is passed as is): f and the support values are homogeneous of degree 1, so
 /// they are computed at v and scaled by 1 / |v|, and the square root of |v|^2 runs alongside the
 /// support square roots instead of before them. Precondition: |v|^2 neither underflows nor overflows.
-inline void evaluate(const Problem& p, const Eigen::Vector3d& v_in, Point& x) {
+[[gnu::always_inline]] inline void evaluate(const Problem& p, const Eigen::Vector3d& v_in, Point& x) {
   // Work on local copies and store once at the end: the output may alias the input as far as
   // the compiler knows, and reloading after every store serialised the two bodies (measured 1.8x
   // slower).
@@ -258,12 +283,15 @@ inline void evaluate(const Problem& p, const Eigen::Vector3d& v_in, Point& x) {
   support_eval(p.b2, p.b_ellipsoid, mb, sb);
   const double inverse_norm = 1.0 / norm;
   x.n = v * inverse_norm;
+  x.m = mb * -inverse_norm;
   x.f = ((sa.value + sb.value) - v.dot(p.d)) * inverse_norm;
   sa.value *= inverse_norm;
   sb.value *= inverse_norm;
   sa.inverse *= norm;
   sb.inverse *= norm;
-  x.g = sa.point - p.r * sb.point - p.d;
+  const Eigen::Vector3d sb_in_a = p.r * sb.point;
+  x.sb_in_a = sb_in_a;
+  x.g = sa.point - sb_in_a - p.d;
   x.sa = sa;
   x.sb = sb;
 }
@@ -307,6 +335,7 @@ void newton(const Problem& p, double tol, int max_iterations, double floor_resid
   double radius = 1.0;  // trust radius in chart units (tan of the step angle)
   const double shift_floor = 1e-3 * p.length;
   const double noise_scale = 8.0 * std::numeric_limits<double>::epsilon();
+  const double tol2 = tol * tol;
   // Two buffers, swapped on acceptance: the iterate is never copied inside the loop.
   Point spare;
   Point* x = &out.x;
@@ -316,58 +345,94 @@ void newton(const Problem& p, double tol, int max_iterations, double floor_resid
     // the compiler knows.
     const Eigen::Vector3d n = x->n;
     const double f = x->f;
+    // Tangent basis T = (t1, t2) with T^T T = s2 I (no division). In this basis the gradient is
+    // G = T^T g = s G_o, the chart Hessian K = T^T H T - f s2 I = s2 K_o and the step u = u_o / s
+    // (G_o, K_o, u_o in an orthonormal basis), so T u, the slope G.u and the Newton iterates are
+    // those of the orthonormal chart; the metric enters only the tests below.
+    const int k = tangent_axis(n);
     Eigen::Vector3d t1, t2;
-    tangent_basis(n, t1, t2);
+    const double s2 = tangent_basis(n, k, t1, t2);
     const double g1 = t1.dot(x->g), g2 = t2.dot(x->g);
-    out.residual = std::sqrt(g1 * g1 + g2 * g2) * p.inverse_length;
-    if (!std::isfinite(out.residual)) break;
-    if (out.residual <= tol) {
+    // The residual |G_o| / L is tested squared, |G|^2 / L^2 <= tol^2 s2, and its square root
+    // taken only on exit: the division and root sat on every iteration's critical path.
+    const double gg = (g1 * g1 + g2 * g2) * p.inverse_length2;
+    const auto residual = [&] { return std::sqrt(gg / s2); };
+    if (!std::isfinite(gg)) {
+      out.residual = residual();
+      break;
+    }
+    if (gg <= tol2 * s2) {
+      out.residual = residual();
       out.converged = true;
       break;
     }
-    if (out.iterations >= max_iterations) break;
+    if (out.iterations >= max_iterations) {
+      out.residual = residual();
+      break;
+    }
     ++out.iterations;
     // Chart Hessian: A's forms with t1, t2 directly (A's frame), B's with R^T t1, R^T t2.
-    double k11 = -f, k12 = 0.0, k22 = -f;
+    double k11 = -f * s2, k12 = 0.0, k22 = -f * s2;
     add_hessian_forms(x->sa, t1, t2, k11, k12, k22);
-    add_hessian_forms(x->sb, p.r.transpose() * t1, p.r.transpose() * t2, k11, k12, k22);
-    // Levenberg shift so that the smaller eigenvalue is at least shift_floor. The common case,
-    // K - shift_floor I positive semi-definite, is decided without the eigenvalue's square root.
+    {
+      Eigen::Vector3d b1, b2;
+      rotated_tangent_basis(x->m, p.r.row(k).transpose(), n[k], b1, b2);
+      add_hessian_forms(x->sb, b1, b2, k11, k12, k22);
+    }
+    // Levenberg shift so that the smaller eigenvalue of K_o is at least shift_floor (of K: s2
+    // times that). The common case, K - s2 shift_floor I positive semi-definite, is decided
+    // without the eigenvalue's square root.
+    const double floor_k = shift_floor * s2;
     double shift = 0.0;
-    const double e11 = k11 - shift_floor, e22 = k22 - shift_floor;
+    const double e11 = k11 - floor_k, e22 = k22 - floor_k;
     if (!(e11 >= 0.0 && e22 >= 0.0 && e11 * e22 >= k12 * k12)) {
       const double mean = 0.5 * (k11 + k22);
       const double root = std::sqrt(0.25 * (k11 - k22) * (k11 - k22) + k12 * k12);
       const double lambda_min = mean - root;
-      shift = lambda_min >= shift_floor ? 0.0 : shift_floor - lambda_min;
+      shift = lambda_min >= floor_k ? 0.0 : floor_k - lambda_min;
     }
     const double h11 = k11 + shift, h22 = k22 + shift;
-    const double inverse_det = 1.0 / (h11 * h22 - k12 * k12);
-    double u1 = -(h22 * g1 - k12 * g2) * inverse_det;
-    double u2 = -(h11 * g2 - k12 * g1) * inverse_det;
+    const double det = h11 * h22 - k12 * k12;
+    // u = -w / det with w = adj(H) G. The trial direction n + t T u is passed to evaluate()
+    // unnormalised, so it is scaled by det / L^2 (a positive number of order one): the division
+    // by det then stays off the trial's critical path (it feeds only the tests below).
+    const double w1 = h22 * g1 - k12 * g2, w2 = h11 * g2 - k12 * g1;
+    const double inverse_det = 1.0 / det;
+    double u1 = -w1 * inverse_det;
+    double u2 = -w2 * inverse_det;
+    double base = det * p.inverse_length2;
+    Eigen::Vector3d tu = (w1 * -p.inverse_length2) * t1 + (w2 * -p.inverse_length2) * t2;
+    bool scaled = true;
     if (!std::isfinite(u1) || !std::isfinite(u2)) {  // degenerate model: steepest descent
-      const double scale = 1.0 / (0.5 * std::abs(k11 + k22) + p.length);
+      const double scale = 1.0 / ((0.5 * std::abs(k11 + k22) + p.length * s2));
       u1 = -g1 * scale;
       u2 = -g2 * scale;
+      scaled = false;
     }
-    const double step2 = u1 * u1 + u2 * u2;
-    double step = -1.0;  // |u|, computed only when needed
+    const double step2 = (u1 * u1 + u2 * u2) * s2;  // |T u|^2 = |u_o|^2
+    double step = -1.0;  // |u_o|, computed only when needed
     if (step2 > radius * radius) {
       step = std::sqrt(step2);
       u1 *= radius / step;
       u2 *= radius / step;
       step = radius;
+      scaled = false;
+    }
+    if (!scaled || !(base > 1e-60 && base < 1e60)) {
+      base = 1.0;
+      tu = u1 * t1 + u2 * t2;
     }
     // Armijo backtracking. Near the solution the predicted decrease drops below the round-off of
     // f; then a pure Newton step (no shift) is taken as is: it is the quadratic-convergence regime.
     const double slope = g1 * u1 + g2 * u2;  // < 0
     const double f_noise = noise_scale * (std::abs(f) + p.d_norm + p.length);
-    const Eigen::Vector3d tu = u1 * t1 + u2 * t2;
+    const Eigen::Vector3d base_n = base * n;
     bool accepted = false;
     double t = 1.0;
     for (int ls = 0; ls < 40; ++ls) {
-      // |n + t T u| >= 1 (T u is tangent) and <= ~17 (the trust radius): in evaluate()'s range.
-      evaluate(p, n + t * tu, *trial);
+      // |n + t T u| >= 1 (T u is tangent) and <= ~17 (the trust radius), times base in
+      // (1e-60, 1e60): in evaluate()'s range.
+      evaluate(p, base_n + t * tu, *trial);
       if (trial->f <= f + 1e-4 * t * slope || (shift == 0.0 && t == 1.0 && -slope <= f_noise)) {
         accepted = true;
         break;
@@ -376,6 +441,7 @@ void newton(const Problem& p, double tol, int max_iterations, double floor_resid
     }
     if (!accepted) {
       // No decrease representable: we are at the round-off floor of f.
+      out.residual = residual();
       out.converged = out.residual <= floor_residual;
       break;
     }
@@ -424,29 +490,29 @@ bool certified_global(const PolyEllipsoid& a, const PolyEllipsoid& b, double f) 
 /// over the mean of the +- semi-axes (measured; docs/contact.md). M is symmetric positive definite,
 /// so M^-2 d has the direction of adj(M) adj(M) d: no division. M is scaled by its trace first so
 /// that adj(M)^2 d stays in range.
-Eigen::Vector3d scaled_centre_line(const PolyEllipsoid& a, const Problem& p, const PolyEllipsoid& b) {
+Eigen::Vector3d scaled_centre_line(const Problem& p) {
   const Eigen::Matrix3d& r = p.r;
   const Eigen::Vector3d db = r.transpose() * p.d;  // d in B's frame; B faces -d
-  const SemiAxes& x = a.semi_axes();
-  const SemiAxes& y = b.semi_axes();
-  const Eigen::Vector3d ma(x[p.d[0] >= 0.0 ? 0 : 1], x[p.d[1] >= 0.0 ? 2 : 3], x[p.d[2] >= 0.0 ? 4 : 5]);
-  const Eigen::Vector3d mb(y[db[0] <= 0.0 ? 0 : 1], y[db[1] <= 0.0 ? 2 : 3], y[db[2] <= 0.0 ? 4 : 5]);
-  // M_ij = ma_i delta_ij + sum_k r_ik mb_k r_jk (symmetric: six entries).
-  const Eigen::Vector3d r0 = r.row(0).transpose().cwiseProduct(mb);
-  const Eigen::Vector3d r1 = r.row(1).transpose().cwiseProduct(mb);
-  const Eigen::Vector3d r2 = r.row(2).transpose().cwiseProduct(mb);
-  double m00 = ma[0] + r0.dot(r.row(0)), m11 = ma[1] + r1.dot(r.row(1)), m22 = ma[2] + r2.dot(r.row(2));
+  const Eigen::Vector3d ma(p.a2[p.d[0] >= 0.0 ? 0 : 1], p.a2[p.d[1] >= 0.0 ? 2 : 3], p.a2[p.d[2] >= 0.0 ? 4 : 5]);
+  const Eigen::Vector3d mb(p.b2[db[0] <= 0.0 ? 0 : 1], p.b2[db[1] <= 0.0 ? 2 : 3], p.b2[db[2] <= 0.0 ? 4 : 5]);
+  // Along the centre line: h_A = |diag(a) d|, h_B = |diag(b) R^T d| (squared semi-axes of the
+  // facing octants), and the tangent ellipsoid hB diag(a^2) + hA R diag(b^2) R^T (symmetric).
+  const double ha = std::sqrt(ma.dot(p.d.cwiseAbs2())), hb = std::sqrt(mb.dot(db.cwiseAbs2()));
+  const Eigen::Vector3d sa = ma * hb, sb = mb * ha;
+  const Eigen::Vector3d r0 = r.row(0).transpose().cwiseProduct(sb);
+  const Eigen::Vector3d r1 = r.row(1).transpose().cwiseProduct(sb);
+  const Eigen::Vector3d r2 = r.row(2).transpose().cwiseProduct(sb);
+  double m00 = sa[0] + r0.dot(r.row(0)), m11 = sa[1] + r1.dot(r.row(1)), m22 = sa[2] + r2.dot(r.row(2));
   double m01 = r0.dot(r.row(1)), m02 = r0.dot(r.row(2)), m12 = r1.dot(r.row(2));
+  // Scaled by the trace so that adj(S) d stays in range whatever the particle size.
   const double scale = 1.0 / (m00 + m11 + m22);
   m00 *= scale, m11 *= scale, m22 *= scale, m01 *= scale, m02 *= scale, m12 *= scale;
-  Eigen::Matrix3d adj;
-  adj(0, 0) = m11 * m22 - m12 * m12;
-  adj(1, 1) = m00 * m22 - m02 * m02;
-  adj(2, 2) = m00 * m11 - m01 * m01;
-  adj(0, 1) = adj(1, 0) = m02 * m12 - m01 * m22;
-  adj(0, 2) = adj(2, 0) = m01 * m12 - m02 * m11;
-  adj(1, 2) = adj(2, 1) = m01 * m02 - m00 * m12;
-  return adj * (adj * p.d);
+  return Eigen::Vector3d((m11 * m22 - m12 * m12) * p.d[0] + (m02 * m12 - m01 * m22) * p.d[1] +
+                             (m01 * m12 - m02 * m11) * p.d[2],
+                         (m02 * m12 - m01 * m22) * p.d[0] + (m00 * m22 - m02 * m02) * p.d[1] +
+                             (m01 * m02 - m00 * m12) * p.d[2],
+                         (m01 * m12 - m02 * m11) * p.d[0] + (m01 * m02 - m00 * m12) * p.d[1] +
+                             (m00 * m11 - m01 * m01) * p.d[2]);
 }
 
 /// The posed pair in A's body frame: R from the relative quaternion conj(q_A) q_B (rotation_of
@@ -465,6 +531,7 @@ Problem make_problem(const PolyEllipsoid& a, const Pose& pose_a, const PolyEllip
   p.b_ellipsoid = b.kind() != ShapeKind::poly_ellipsoid;
   p.length = std::min(a.min_semi_axis(), b.min_semi_axis());
   p.inverse_length = 1.0 / p.length;
+  p.inverse_length2 = p.inverse_length * p.inverse_length;
   return p;
 }
 
@@ -502,7 +569,7 @@ void solve_support_contact(const PolyEllipsoid& a, const Pose& pose_a, const Pol
     // per query and paid back less (measured: 5.4 -> 4.4 evaluations per prolate query, the same
     // Newton iterations). The centre line is still among the multi-start directions.
     Eigen::Vector3d scaled;
-    if (!start_direction(scaled_centre_line(a, p, b), scaled)) scaled = line;
+    if (!start_direction(scaled_centre_line(p), scaled)) scaled = line;
     evaluate(p, scaled, best.x);
     have_start = true;
   }
@@ -575,8 +642,7 @@ void solve_support_contact(const PolyEllipsoid& a, const Pose& pose_a, const Pol
   r.witness_a.noalias() = p.ra * x.sa.point;
   r.witness_a += pose_a.position;
   // s_B(-n) in the world: R_A (R s'_B), and relative to c_B, so that B's witness keeps its digits.
-  const Eigen::Vector3d sb_a = p.r * x.sb.point;
-  r.witness_b.noalias() = p.ra * sb_a;
+  r.witness_b.noalias() = p.ra * x.sb_in_a;
   r.witness_b += pose_b.position;
   r.contact_point = 0.5 * (r.witness_a + r.witness_b);
   r.iterations = iterations;
