@@ -323,15 +323,30 @@ struct LocalResult {
   int iterations = 0;
   double residual = 0.0;  // |tangential gradient| / length
   bool converged = false;
+  bool pruned = false;  // stopped because it cannot beat the incumbent (see newton())
 };
 
 /// Riemannian Newton on the unit sphere in the gnomonic chart at the current iterate, with a
 /// Levenberg shift when the chart Hessian is not safely positive definite, a trust radius, and an
 /// Armijo backtracking line search. Converges to a local minimum (or stops at the round-off floor).
 /// `out.x` holds the evaluated start on entry and the last accepted iterate on return.
-void newton(const Problem& p, double tol, int max_iterations, double floor_residual, LocalResult& out) {
+///
+/// With an `incumbent` (a converged local minimum of an earlier start of the multi-start), the run
+/// is stopped (`pruned`) once it is in the quadratic regime of its own minimum and that minimum
+/// cannot be the better answer: K is positive definite beyond the Levenberg floor (no shift) and
+/// the Newton step is at most 0.2 (chart units, ~11 degrees), so the quadratic model predicts the
+/// local minimum f* = f + slope / 2 (slope = G.u = -G^T K^-1 G) with an error of order |u|^3
+/// times the third derivative, well below the margin 4 |slope| ~ 4 |u|^2 K.
+/// Pruned when (a) f* exceeds the incumbent by more than 4 |slope| plus the round-off of f (the
+/// run ends above the incumbent), or (b) the incumbent's normal lies within 4 |u| of n and f* is
+/// within that margin of the incumbent's value (the run is converging to the incumbent itself).
+/// Neither case can change the multi-start's answer beyond round-off; the deep-overlap oracle
+/// tests and the benchmark check that.
+void newton(const Problem& p, double tol, int max_iterations, double floor_residual, LocalResult& out,
+            const Point* incumbent = nullptr) {
   out.iterations = 0;
   out.converged = false;
+  out.pruned = false;
   double radius = 1.0;  // trust radius in chart units (tan of the step angle)
   const double shift_floor = 1e-3 * p.length;
   const double noise_scale = 8.0 * std::numeric_limits<double>::epsilon();
@@ -426,6 +441,17 @@ void newton(const Problem& p, double tol, int max_iterations, double floor_resid
     // f; then a pure Newton step (no shift) is taken as is: it is the quadratic-convergence regime.
     const double slope = g1 * u1 + g2 * u2;  // < 0
     const double f_noise = noise_scale * (std::abs(f) + p.d_norm + p.length);
+    if (incumbent != nullptr && shift == 0.0 && scaled && step2 <= 0.2 * 0.2) {
+      const double predicted = f + 0.5 * slope;
+      const double margin = -4.0 * slope + f_noise;
+      const bool above = predicted > incumbent->f + margin;
+      const bool same = (n - incumbent->n).squaredNorm() <= 16.0 * step2 && predicted >= incumbent->f - margin;
+      if (above || same) {
+        out.residual = residual();
+        out.pruned = true;
+        break;
+      }
+    }
     const Eigen::Vector3d base_n = base * n;
     bool accepted = false;
     double t = 1.0;
@@ -615,11 +641,27 @@ void solve_support_contact(const PolyEllipsoid& a, const Pose& pose_a, const Pol
       starts[count++] = -p.r.col(k);
     }
     if (have_line) starts[count++] = line;
+    // Every start is evaluated first and the runs go in increasing order of f at the start: the
+    // lowest start reached the global minimum in 261 of the 266 uncertified deep-overlap queries
+    // of the benchmark, so the incumbent is usually the answer from the first run on and the
+    // later runs are pruned (newton()) as soon as they are in their quadratic regime.
+    Point evaluated[14 + dense_keep];
+    int order[14 + dense_keep];
     for (int i = 0; i < count; ++i) {
-      evaluate(p, starts[i], run.x);
-      newton(p, tol, max_iterations, floor_residual, run);
+      evaluate(p, starts[i], evaluated[i]);
+      int j = i;
+      const double fi = std::isfinite(evaluated[i].f) ? evaluated[i].f : std::numeric_limits<double>::infinity();
+      while (j > 0 && !(evaluated[order[j - 1]].f <= fi)) {
+        order[j] = order[j - 1];
+        --j;
+      }
+      order[j] = i;
+    }
+    for (int i = 0; i < count; ++i) {
+      run.x = evaluated[order[i]];
+      newton(p, tol, max_iterations, floor_residual, run, !dense && have_best && best.converged ? &best.x : nullptr);
       iterations += run.iterations;
-      if (!std::isfinite(run.x.f)) continue;
+      if (run.pruned || !std::isfinite(run.x.f)) continue;
       const bool better = !have_best || (run.converged && !best.converged) ||
                           (run.converged == best.converged && run.x.f < best.x.f);
       if (better) {
