@@ -4,7 +4,8 @@
 //                     [--tolerance X] [--phi0 P] [--growth-rate K] [--growth-window W]
 //                     [--growth-stall F] [--split spec|com] [--combine sum|average]
 //                     [--rotation as_written|normalised|none] [--relaxation W] [--max-sweeps M]
-//                     [--max-seconds S] [--boundary periodic|container]
+//                     [--max-seconds S] [--boundary periodic|container] [--margin M]
+//                     [--contact-tolerance T]
 //     packs one assembly and prints one JSON line (time, sweeps, phi, overlaps, ...).
 //     --diameters reads one diameter per line (PackingGeneration's diameters.txt, written by
 //     /work/shared/peers/mc/gen_input.py) so that both programs pack the very same spheres.
@@ -86,6 +87,7 @@ int run_one(int argc, char** argv) {
     else if (k == "--max-sweeps") o.max_sweeps = std::stoll(v);
     else if (k == "--max-seconds") o.max_seconds = std::stod(v);
     else if (k == "--margin") o.verlet_margin = std::stod(v);
+    else if (k == "--contact-tolerance") o.contact_tolerance = std::stod(v);
     else if (k == "--split") split = v;
     else if (k == "--combine") combine = v;
     else if (k == "--rotation") rotation = v;
@@ -135,7 +137,11 @@ int run_one(int argc, char** argv) {
                       {"seconds_update", r.seconds_update},
                       {"contact_queries", r.contact_counters.queries},
                       {"contact_failures", r.contact_counters.failures},
-                      {"contact_fallbacks", r.contact_counters.fallbacks}};
+                      {"contact_fallbacks", r.contact_counters.fallbacks},
+                      {"contact_iterations", r.contact_counters.iterations},
+                      {"rejected_previous_normal", r.rejected_previous_normal},
+                      {"rejected_centre_line", r.rejected_centre_line},
+                      {"solver_separated", r.solver_separated}};
   std::cout << j.dump() << std::endl;
   return 0;
 }

@@ -12,6 +12,9 @@
 #            target (phi 0.655 at N = 10 000) at slower growth rates, 1 vs 2 threads.
 #   --full-more  between the "mc-bench-full-more" markers: 1 vs 2 threads and the presets at
 #            N = 100 000 (kappa = 0.2), the --full runs that did not fit in one session.
+#   --presets-100k  between the "mc-bench-100k" markers: spheres and the four presets at
+#            N = 100 000 at the recommended kappa = 0.05 (about 100 s CPU for the spheres, 3-4x that
+#            per preset); each row is written as soon as its run ends.
 # OpenMP threads wait passively (OMP_WAIT_POLICY=passive): on a shared machine a spinning thread
 # burns its time slice while its partner waits for a core (measured: 2 threads, 1000 spheres,
 # 207 s wall with active waiting, 5 s passive).
@@ -20,7 +23,9 @@
 # (the very same log-normal diameters its figures were measured on); without that script the
 # comparison rows are skipped.
 set -euo pipefail
-here="$(cd "$(dirname "$0")/.." && pwd)"
+# GRAINPACK_ROOT: the work tree, for a copy of this script run from elsewhere (a long run from a
+# copy is safe against edits of the script while it runs).
+here="${GRAINPACK_ROOT:-$(cd "$(dirname "$0")/.." && pwd)}"
 mode=quick
 build="$here/build"
 threads=1
@@ -29,9 +34,10 @@ while [[ $# -gt 0 ]]; do
     --quick) mode=quick ;;
     --full) mode=full ;;
     --full-more) mode=full-more ;;
+    --presets-100k) mode=presets-100k ;;
     --build) build="$2"; shift ;;
     --threads) threads="$2"; shift ;;
-    *) echo "usage: $0 [--quick|--full|--full-more] [--build DIR] [--threads T]" >&2; exit 2 ;;
+    *) echo "usage: $0 [--quick|--full|--full-more|--presets-100k] [--build DIR] [--threads T]" >&2; exit 2 ;;
   esac
   shift
 done
@@ -64,7 +70,7 @@ import json, os, subprocess, time, math, datetime, platform
 bin_ = os.environ["BENCH_MC_BIN"]; work = os.environ["BENCH_MC_WORK"]; mode = os.environ["BENCH_MC_MODE"]
 threads = os.environ["BENCH_MC_THREADS"]; doc = os.environ["BENCH_MC_DOC"]; cmd = os.environ["BENCH_MC_CMD"]
 commit = os.environ["BENCH_MC_COMMIT"]
-marker = {"full": "mc-bench-full", "full-more": "mc-bench-full-more"}.get(mode, "mc-bench")
+marker = {"full": "mc-bench-full", "full-more": "mc-bench-full-more", "presets-100k": "mc-bench-100k"}.get(mode, "mc-bench")
 
 def run(**kw):
     args = [bin_, "run", "--threads", str(kw.pop("threads", threads))]
@@ -236,6 +242,33 @@ def full_more():
                         ("; %.1f× the sphere cpu time at N = 100 000 (sphere row of the --full block, %.1f s)" % (b["cpu"] / sphere100k, sphere100k)) if sphere100k else ""))
             sections[idx] = head + "\n".join(rows) + "\n\n" + "\n".join(lines)
             flush()
+
+def presets_100k():
+    # The recommended growth rate at N = 100 000 for every shape, spheres first (the reference of the
+    # ratio column, measured in the same run and commit).
+    shapes = ["sphere", "prolate", "oblate", "carrot", "half-dome"]
+    rows = []
+    head = ("### Every shape at N = 100 000, κ = 0.05 (log-normal σ = 0.25, seed 20240611, centre-of-mass split, sum, normalised rotation, tolerance 1e-4)\n\n"
+            "| shape | N | converged | φ | sweeps | growths | cpu s | wall s | cpu ms per sweep | cpu µs per particle-sweep | cpu / sphere cpu |\n"
+            "|---|---|---|---|---|---|---|---|---|---|---|\n")
+    sections.append(head)
+    idx = len(sections) - 1
+    sphere = None
+    for sh in shapes:
+        r = run(shape=sh, n=100000, growth_rate=0.05, **rec)
+        if sh == "sphere": sphere = r
+        rows.append("| %s | %d | %s | %.4f | %d | %d | %.1f | %.1f | %.1f | %.2f | %s |" % (
+            sh, r["n"], "yes" if r["converged"] else "**no**", r["phi"], r["sweeps"], r["growths"], r["cpu"], r["wall"],
+            1e3 * r["cpu"] / max(1, r["sweeps"]), 1e6 * r["cpu"] / max(1, r["sweeps"]) / r["n"],
+            "%.1f×" % (r["cpu"] / sphere["cpu"]) if sphere and sh != "sphere" else ""))
+        sections[idx] = head + "\n".join(rows)
+        flush()
+
+if mode == "presets-100k":
+    presets_100k()
+    flush()
+    print("bench-mc: wrote", doc)
+    raise SystemExit(0)
 
 if mode == "full-more":
     full_more()

@@ -113,10 +113,12 @@ struct PairSlot {
   Eigen::Vector3d d_i = Eigen::Vector3d::Zero();    // witness_i - centroid_i
   Eigen::Vector3d d_j = Eigen::Vector3d::Zero();    // witness_j - centroid_j (image)
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // warm start (from i to j)
-  std::array<std::int8_t, 3> image{0, 0, 0};          // periodic image of j, in box lengths
   bool has_normal = false;
-  bool overlap = false;
 };
+// A pair's slot is written only when its bounding spheres overlap; whether it overlaps is
+// pair_rel[k] > 0 and its periodic image is in a compact array of its own, so the per-pair work
+// of a sweep over the whole Verlet list (~4x more pairs for the elongated presets than for
+// spheres) touches a few bytes per pair, not a 100-byte slot.
 
 struct WallSlot {
   Eigen::Vector3d delta = Eigen::Vector3d::Zero();
@@ -132,6 +134,46 @@ Eigen::Quaterniond rotate(const Eigen::Quaterniond& q, const Eigen::Vector3d& th
     return (dq * q).normalized();
   }
   return (Eigen::Quaterniond(Eigen::AngleAxisd(angle, theta / angle)) * q).normalized();
+}
+
+// A body for the separating-axis tests: world-from-body rotation, the six semi-axes in file order
+// (a1+, a1-, a2+, a2-, a3+, a3-) and the centroid in the body frame (about the geometric centre).
+struct SatBody {
+  const Eigen::Matrix3d& rot;
+  const SemiAxes& axes;
+  const Eigen::Vector3d& cbody;
+};
+
+// Extent of a body beyond its centroid along the world unit direction u:
+// max over the body of u . (x - c) = h(b) - b . cbody, b = R^T u, h the body-frame support value
+// about the geometric centre, sqrt(sum_k (a_k b_k)^2) with a_k the semi-axis on the side of
+// sign(b_k) (PolyEllipsoid::support_value, inline here: it is the hot part of the rejection).
+inline double extent_along(const SatBody& body, const Eigen::Vector3d& u) {
+  const Eigen::Vector3d b = body.rot.transpose() * u;
+  const SemiAxes& a = body.axes;
+  const Eigen::Vector3d ab(b.x() * (b.x() >= 0.0 ? a[0] : a[1]), b.y() * (b.y() >= 0.0 ? a[2] : a[3]),
+                           b.z() * (b.z() >= 0.0 ? a[4] : a[5]));
+  return ab.norm() - b.dot(body.cbody);
+}
+
+// Exact rejection for a pair with a non-sphere, whose bounding spheres overlap far more often than
+// the bodies: a unit u separates A from B (dc = centroid_B - centroid_A) if the extent of A along
+// u ends before that of B begins, u . dc > ext_A(u) + ext_B(-u). Tried in order:
+//  1. `prev` (if given): the normal the solver returned for the pair in an earlier sweep. For a
+//     pair that was apart then it is a separating direction; for a pair that overlapped it is the
+//     direction along which the last move pushed the pair apart. Either way it changes little per
+//     sweep, so it separates most pairs that are apart now, including the ones that just touch;
+//  2. the centre line (separates pairs whose bounding spheres only just overlap).
+// Returns 0 (no separating axis found: ask the solver), 1 or 2 (the test that separated). Both
+// are separating-axis tests, so they never reject an overlapping pair; a gap must exceed `slack`
+// (callers: 1e-13 of the pair's size, far above the ~1e-16 relative round-off of the difference).
+inline int separation_verdict(const SatBody& a, const SatBody& b, const Eigen::Vector3d& dc, double slack,
+                              const Eigen::Vector3d* prev) {
+  if (prev && prev->dot(dc) - extent_along(a, *prev) - extent_along(b, -*prev) > slack) return 1;
+  const double len = dc.norm();
+  if (!(len > slack)) return 0;  // centroids (nearly) coincide: leave the pair to the solver
+  const Eigen::Vector3d u = dc / len;
+  return len - extent_along(a, u) - extent_along(b, -u) > slack ? 2 : 0;
 }
 
 }  // namespace
@@ -175,6 +217,16 @@ std::vector<std::uint32_t> morton_order(const Packing& packing) {
   return perm;
 }
 
+
+int separating_axis_test(const PolyEllipsoid& a, const Pose& pose_a, const PolyEllipsoid& b, const Pose& pose_b,
+                         const Eigen::Vector3d* previous_normal) {
+  const Eigen::Matrix3d ra = pose_a.orientation.normalized().toRotationMatrix();
+  const Eigen::Matrix3d rb = pose_b.orientation.normalized().toRotationMatrix();
+  const Eigen::Vector3d dc = pose_b.to_world(b.centroid()) - pose_a.to_world(a.centroid());
+  const double slack = 1e-13 * (a.bounding_radius_about_centroid() + b.bounding_radius_about_centroid());
+  return separation_verdict(SatBody{ra, a.semi_axes(), a.centroid()}, SatBody{rb, b.semi_axes(), b.centroid()}, dc, slack,
+                            previous_normal);
+}
 }  // namespace detail
 
 double packing_fraction(const Packing& packing) {
@@ -301,6 +353,7 @@ McResult run_mc(Packing& packing, const McOptions& o) {
   std::vector<CandidatePair> pairs, old_pairs;
   std::vector<PairSlot> slots, old_slots;
   std::vector<double> pair_rel;
+  std::vector<std::array<std::int8_t, 4>> image;  // periodic image of j per pair, in box lengths
   std::vector<std::uint32_t> adj_start(n + 1, 0);
   std::vector<std::uint32_t> adj;  // pair index << 1 | side (0: particle is i, 1: particle is j)
   std::vector<Stats> partial;
@@ -308,6 +361,8 @@ McResult run_mc(Packing& packing, const McOptions& o) {
   // One counter block per thread, each on its own cache line (they are bumped on every query).
   struct alignas(64) PaddedCounters {
     ContactCounters c;
+    std::array<std::uint64_t, 2> rejected{};  // by the previous normal, the centre line
+    std::uint64_t solver_separated = 0;       // solver queries that found the pair apart
   };
   std::vector<PaddedCounters> counters(static_cast<std::size_t>(threads));
 
@@ -324,13 +379,14 @@ McResult run_mc(Packing& packing, const McOptions& o) {
     search->candidate_pairs(pairs);
     slots.assign(pairs.size(), PairSlot{});
     pair_rel.assign(pairs.size(), 0.0);
+    image.assign(pairs.size(), {0, 0, 0, 0});
     const Eigen::Vector3d len = dom.lengths();
     // Carry the warm-start normals over: both lists are sorted by (i, j).
     std::size_t a = 0;
     for (std::size_t k = 0; k < pairs.size(); ++k) {
       auto& s = slots[k];
       for (int ax = 0; ax < 3; ++ax)
-        s.image[static_cast<std::size_t>(ax)] =
+        image[k][static_cast<std::size_t>(ax)] =
             periodic ? static_cast<std::int8_t>(std::lround(pairs[k].shift[ax] / len[ax])) : std::int8_t{0};
       const auto key = std::make_pair(pairs[k].i, pairs[k].j);
       while (a < old_pairs.size() && std::make_pair(old_pairs[a].i, old_pairs[a].j) < key) ++a;
@@ -358,6 +414,21 @@ McResult run_mc(Packing& packing, const McOptions& o) {
     res.seconds_broad += seconds_since(t0);
   };
 
+  // --- separating-axis rejection of non-sphere pairs -----------------------------------------------
+  // Body-frame data: each particle's world-from-body rotation (refreshed at the start of every
+  // sweep) and its six semi-axes in file order (a1+, a1-, a2+, a2-, a3+, a3-).
+  bool any_nonsphere = false;
+  std::vector<Eigen::Matrix3d> rot(n);
+  std::vector<SemiAxes> axes6(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    axes6[i] = shapes[i].semi_axes();
+    any_nonsphere = any_nonsphere || !sphere[i];
+  }
+  auto separation_test = [&](std::size_t i, std::size_t j, const Eigen::Vector3d& cj, const Eigen::Vector3d* prev) {
+    return separation_verdict(SatBody{rot[i], axes6[i], cbody[i]}, SatBody{rot[j], axes6[j], cbody[j]}, cj - c[i],
+                              1e-13 * (rb[i] + rb[j]), prev);
+  };
+
   ContactOptions copt;
   copt.method = ContactMethod::analytic;
   copt.relative_tolerance = o.contact_tolerance;
@@ -381,19 +452,21 @@ McResult run_mc(Packing& packing, const McOptions& o) {
 #endif
       ContactCounters& cnt = counters[static_cast<std::size_t>(tid)].c;
       ContactOptions local = copt;
+      if (any_nonsphere) {
+#pragma omp for schedule(static)
+        for (std::size_t p = 0; p < n; ++p) rot[p] = q[p].toRotationMatrix();
+      }
 #pragma omp for schedule(dynamic, 512)
       for (std::size_t k = 0; k < m; ++k) {
-        PairSlot& s = slots[k];
         const std::uint32_t i = pairs[k].i, j = pairs[k].j;
         Eigen::Vector3d shift = Eigen::Vector3d::Zero();
         if (periodic)
-          for (int ax = 0; ax < 3; ++ax) shift[ax] = s.image[static_cast<std::size_t>(ax)] * len[ax];
+          for (int ax = 0; ax < 3; ++ax) shift[ax] = image[k][static_cast<std::size_t>(ax)] * len[ax];
         const Eigen::Vector3d cj = c[j] + shift;
-        const bool was_overlap = s.overlap;
-        s.overlap = false;
         pair_rel[k] = 0.0;
         const double reach = rb[i] + rb[j];
         if ((cj - c[i]).squaredNorm() >= reach * reach) continue;  // bounding spheres apart
+        PairSlot& s = slots[k];
         if (sphere[i] && sphere[j]) {
           // Two spheres: the closed form of contact_analytic (normal along the centre line,
           // witness points on the surfaces), inline: it is most of a sphere sweep's narrow phase
@@ -407,7 +480,6 @@ McResult run_mc(Packing& packing, const McOptions& o) {
             s.has_normal = true;
             const double pen = reach - dist;
             if (!(pen > 0.0)) continue;
-            s.overlap = true;
             s.d_i = rb[i] * nrm;                // witness_i - c_i
             s.d_j = -rb[j] * nrm;               // witness_j - c_j
             s.delta = dc + s.d_j - s.d_i;       // witness_j - witness_i = -pen * nrm
@@ -415,36 +487,27 @@ McResult run_mc(Packing& packing, const McOptions& o) {
             continue;
           }
         }
-        const Pose pi(c[i] - q[i] * cbody[i], q[i]);
-        const Pose pj(cj - q[j] * cbody[j], q[j]);
         if (!(sphere[i] && sphere[j])) {
-          // Cheap exact rejection for elongated shapes, whose bounding spheres overlap far more
-          // often than the bodies: the centre line u is a separating axis if the extent of i along
-          // u ends before that of j begins (max_A u.x < min_B u.x  =>  no overlap).
-          // Tried first, for a pair that did not overlap in the last sweep: the normal the solver
-          // returned then (a separating direction for a separated pair), which moves little per
-          // sweep. Both tests are exact, so they only skip queries whose answer is "no overlap".
-          auto separated_along = [&](const Eigen::Vector3d& u) {
-            const double max_i = u.dot(pi.position) + shapes[i].support_value(pi.direction_to_body(u));
-            const double min_j = u.dot(pj.position) - shapes[j].support_value(pj.direction_to_body(-u));
-            return min_j > max_i;
-          };
-          if (!was_overlap && s.has_normal && separated_along(s.normal)) continue;
-          Eigen::Vector3d u = cj - c[i];
-          const double len_u = u.norm();
-          if (len_u > 0.0) {
-            u /= len_u;
-            if (separated_along(u)) continue;
+          // Cheap exact rejections (separating axes, separation_verdict above): the pair's last
+          // normal, then the centre line. Only pairs that survive both reach the solver.
+          const int verdict = separation_test(i, j, cj, s.has_normal ? &s.normal : nullptr);
+          if (verdict > 0) {
+            ++counters[static_cast<std::size_t>(tid)].rejected[static_cast<std::size_t>(verdict - 1)];
+            continue;
           }
         }
+        const Pose pi(c[i] - q[i] * cbody[i], q[i]);
+        const Pose pj(cj - q[j] * cbody[j], q[j]);
         local.initial_normal = (o.warm_start && s.has_normal) ? &s.normal : nullptr;
         const ContactResult r = contact_analytic(shapes[i], pi, shapes[j], pj, local, &cnt);
         if (r.status != ContactStatus::failed) {
           s.normal = r.normal;
           s.has_normal = true;
         }
-        if (!r.overlap || !(r.penetration > 0.0)) continue;
-        s.overlap = true;
+        if (!r.overlap || !(r.penetration > 0.0)) {
+          ++counters[static_cast<std::size_t>(tid)].solver_separated;
+          continue;
+        }
         s.delta = r.witness_b - r.witness_a;
         s.d_i = r.witness_a - c[i];
         s.d_j = r.witness_b - cj;
@@ -526,8 +589,8 @@ McResult run_mc(Packing& packing, const McOptions& o) {
       };
       for (std::uint32_t e = adj_start[i]; e < adj_start[i + 1]; ++e) {
         const std::uint32_t k = adj[e] >> 1;
+        if (!(pair_rel[k] > 0.0)) continue;  // the pair does not overlap (stats count it the same way)
         const PairSlot& s = slots[k];
-        if (!s.overlap) continue;
         const bool as_i = (adj[e] & 1u) == 0;
         const std::uint32_t other = as_i ? pairs[k].j : pairs[k].i;
         const double mi = mass[i], mj = mass[other];
@@ -599,6 +662,9 @@ McResult run_mc(Packing& packing, const McOptions& o) {
     res.contact_counters.not_converged += cnt.not_converged;
     res.contact_counters.failures += cnt.failures;
     res.contact_counters.iterations += cnt.iterations;
+    res.rejected_previous_normal += static_cast<std::int64_t>(padded.rejected[0]);
+    res.rejected_centre_line += static_cast<std::int64_t>(padded.rejected[1]);
+    res.solver_separated += static_cast<std::int64_t>(padded.solver_separated);
   }
   res.seconds_total = seconds_since(t_start);
   return res;

@@ -8,7 +8,11 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <cstring>
+#include <random>
+#include <string>
 
 using namespace grainpack;
 
@@ -291,5 +295,82 @@ TEST(McRun, ContainerWallsAreHardConstraints) {
     EXPECT_LE(x.x() + rad, out.domain.upper.x() + 10 * slack);
     EXPECT_GE(x.y() - rad, out.domain.lower.y() - 10 * slack);
     EXPECT_LE(x.y() + rad, out.domain.upper.y() + 10 * slack);
+  }
+}
+
+TEST(McRejection, NeverRejectsAnOverlappingPair) {
+  // The separating-axis rejection that run_mc tries before the narrow phase, against the narrow
+  // phase itself (the unrejected path) and libccd GJK+EPA (independent) on random poses of every
+  // preset pair, centroid distances from deep overlap to just beyond the bounding spheres. The
+  // previous normal is either a random direction or the solver's normal of a nearby pose (what
+  // run_mc hands it: the last sweep's normal).
+  std::mt19937_64 rng(77);
+  auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  auto unit = [&] {
+    const Eigen::Vector3d v(u() - 0.5, u() - 0.5, u() - 0.5);
+    return v.norm() > 1e-3 ? Eigen::Vector3d(v.normalized()) : Eigen::Vector3d::UnitX();
+  };
+  ContactOptions analytic;
+  analytic.relative_tolerance = 1e-12;
+  ContactOptions ccd;
+  ccd.method = ContactMethod::libccd_gjk_epa;
+  ccd.libccd_relative_tolerance = 1e-10;
+  std::size_t rejected = 0, apart = 0, apart_rejected_with_own_normal = 0, tried = 0, pairs = 0;
+  for (const auto& pa : shape_presets()) {
+    for (const auto& pb : shape_presets()) {
+      if (pa.name == std::string("sphere") && pb.name == std::string("sphere")) continue;  // not tested by run_mc
+      for (int t = 0; t < 400; ++t) {
+        const PolyEllipsoid a = make_preset_shape(pa.name, 0.3 + 2.0 * u());
+        const PolyEllipsoid b = make_preset_shape(pb.name, 0.3 + 2.0 * u());
+        const Pose pose_a(Eigen::Vector3d(u(), u(), u()), uniform_quaternion(u(), u(), u()));
+        const Eigen::Quaterniond qb = uniform_quaternion(u(), u(), u());
+        const double reach = a.bounding_radius_about_centroid() + b.bounding_radius_about_centroid();
+        const Eigen::Vector3d cb = pose_a.to_world(a.centroid()) + (0.3 + 0.75 * u()) * reach * unit();
+        const Pose pose_b(cb - qb * b.centroid(), qb);
+        // A nearby pose's normal: b displaced by up to 2 % of the reach, turned by up to ~0.02 rad.
+        const Pose near_b(pose_b.position + 0.02 * u() * reach * unit(),
+                          (Eigen::Quaterniond(Eigen::AngleAxisd(0.02 * u(), unit())) * qb).normalized());
+        const Eigen::Vector3d near_normal = contact_analytic(a, pose_a, b, near_b, analytic).normal;
+        const Eigen::Vector3d random_normal = unit();
+        const ContactResult exact = contact_analytic(a, pose_a, b, pose_b, analytic);
+        ASSERT_NE(exact.status, ContactStatus::failed);
+        const bool overlap = exact.overlap && exact.penetration > 0.0;
+        ++pairs;
+        for (const Eigen::Vector3d* prev : {static_cast<const Eigen::Vector3d*>(nullptr), &near_normal, &random_normal}) {
+          ++tried;
+          const int verdict = detail::separating_axis_test(a, pose_a, b, pose_b, prev);
+          if (verdict == 0) continue;
+          ++rejected;
+          EXPECT_FALSE(overlap) << pa.name << "-" << pb.name << " verdict " << verdict << " P " << exact.penetration << "\n"
+                                << format_contact_configuration(a, pose_a, b, pose_b);
+          const ContactResult check = contact_libccd(a, pose_a, b, pose_b, ccd);
+          EXPECT_FALSE(check.overlap && check.penetration > 0.0) << pa.name << "-" << pb.name;
+        }
+        if (!overlap) {
+          ++apart;
+          // The pair's own separating normal always separates it (P = -distance < 0): verdict 1,
+          // unless the gap is within the 1e-13 rounding guard.
+          if (detail::separating_axis_test(a, pose_a, b, pose_b, &exact.normal) == 1) ++apart_rejected_with_own_normal;
+          else EXPECT_LT(-exact.penetration, 1e-12 * reach);
+        }
+      }
+    }
+  }
+  // The test must exercise both outcomes: many rejections, and enough overlapping pairs.
+  EXPECT_GT(rejected, tried / 10);
+  EXPECT_GT(apart, pairs / 10);
+  EXPECT_LT(apart, pairs * 9 / 10);
+  EXPECT_GT(apart_rejected_with_own_normal, apart * 99 / 100);
+}
+
+TEST(McRejection, CentreLineDecidesTwoSpheresExactly) {
+  // A sphere is its own bounding sphere: along the centre line the test separates iff the
+  // distance exceeds r_a + r_b (by more than the 1e-13 guard). Non-sphere pairs only in run_mc,
+  // but the test function accepts spheres and makes this closed form checkable.
+  const PolyEllipsoid a = PolyEllipsoid::sphere(1.0), b = PolyEllipsoid::sphere(0.5);
+  const Pose pa(Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity());
+  for (double d : {1.4, 1.499999, 1.5 + 1e-9, 1.6, 3.0}) {
+    const Pose pb(Eigen::Vector3d(0.0, d * 0.6, d * 0.8), uniform_quaternion(0.3, 0.6, 0.9));
+    EXPECT_EQ(detail::separating_axis_test(a, pa, b, pb, nullptr), d > 1.5 ? 2 : 0) << d;
   }
 }

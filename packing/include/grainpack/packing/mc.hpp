@@ -114,6 +114,13 @@ struct McResult {
   double seconds_narrow = 0.0;   ///< contact queries and statistics
   double seconds_update = 0.0;   ///< combining and applying moves, growth
   ContactCounters contact_counters;  ///< summed over threads
+  /// Pairs with a non-sphere, within their bounding spheres, that an exact separating-axis test
+  /// rejected before the narrow phase (docs/mc.md "The algorithm as implemented", item 2), by
+  /// test: the pair's last normal, the centre line; and the narrow-phase queries that found the
+  /// pair apart (what the rejections missed). Summed over sweeps.
+  std::int64_t rejected_previous_normal = 0;
+  std::int64_t rejected_centre_line = 0;
+  std::int64_t solver_separated = 0;
 };
 
 /// Relative overlap of a particle pair: P / (R_i + R_j), R the volume-equivalent radius; against a
@@ -145,6 +152,13 @@ namespace detail {
 /// bounding box (10 bits per axis); ties in packing order. run_mc processes particles in this
 /// order for memory locality. Returns a permutation of 0..N-1.
 std::vector<std::uint32_t> morton_order(const Packing& packing);
+
+/// The exact separating-axis rejection run_mc tries before the narrow phase on a pair with a
+/// non-sphere (the same code): along `previous_normal` (if not nullptr; unit), then along the
+/// centre line. Returns 0 if neither separates the bodies, else 1 (previous normal) or 2 (centre
+/// line); a non-zero verdict means the bodies are apart by more than 1e-13 of their size.
+int separating_axis_test(const PolyEllipsoid& a, const Pose& pose_a, const PolyEllipsoid& b, const Pose& pose_b,
+                         const Eigen::Vector3d* previous_normal);
 }  // namespace detail
 
 }  // namespace grainpack
