@@ -2,6 +2,7 @@
 // floor of an open-top container, at rest, dropped under gravity until at rest.
 
 #include "grainpack/dem/simulation.hpp"
+#include "grainpack/dem/rest.hpp"
 
 #include "grainpack/geometry/assembly.hpp"
 #include "grainpack/geometry/packing_io.hpp"
@@ -240,43 +241,195 @@ DepositionResult run_deposition(const DemScene& scene, const std::function<void(
 DepositionResult run_deposition(const DemScene& scene, const Packing& initial, const DemBoundary& boundary,
                                 const std::function<void(const DemProgress&)>& progress,
                                 const std::function<void(const DemSystem&, int)>& frame) {
+  DepositionObserver obs;
+  obs.progress = progress;
+  obs.frame = frame;
+  RestOutcome outcome;
+  return run_deposition(scene, initial, boundary, obs, outcome);
+}
+
+namespace {
+
+/// Per-grain kinetic state of one check.
+struct Kinetics {
+  std::vector<double> ratio;  ///< KE_i / (m_i g r_i)
+  std::vector<double> speed;  ///< sqrt(2 KE_i / m_i), m/s
+};
+
+void measure(const DemSystem& sys, const std::vector<double>& radius, double g, Kinetics& k) {
+  const std::size_t n = sys.size();
+  k.ratio.resize(n);
+  k.speed.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double m = sys.mass(i);
+    const double ke = 0.5 * m * sys.velocity(i).squaredNorm() +
+                      0.5 * sys.angular_velocity(i).dot(sys.angular_momentum(i));
+    k.ratio[i] = g > 0.0 ? ke / (m * g * radius[i]) : 0.0;
+    k.speed[i] = std::sqrt(std::max(0.0, 2.0 * ke / m));
+  }
+}
+
+/// Contacts per particle (particles, walls) and whether one of the walls is the floor (wall 0).
+struct ContactCounts {
+  std::vector<int> particles, walls;
+  std::vector<char> floor;
+};
+
+ContactCounts count_contacts(const DemSystem& sys, const Packing& initial) {
+  const std::size_t n = initial.size();
+  std::unordered_map<std::int64_t, std::uint32_t> index;
+  index.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) index.emplace(initial.ids[i], std::uint32_t(i));
+  ContactCounts c;
+  c.particles.assign(n, 0);
+  c.walls.assign(n, 0);
+  c.floor.assign(n, 0);
+  for (const ContactRecord& r : sys.contacts()) {
+    const auto a = index.find(r.id_a);
+    if (a == index.end()) continue;
+    if (r.wall >= 0) {
+      ++c.walls[a->second];
+      if (r.wall == 0) c.floor[a->second] = 1;
+    } else {
+      ++c.particles[a->second];
+      const auto b = index.find(r.id_b);
+      if (b != index.end()) ++c.particles[b->second];
+    }
+  }
+  return c;
+}
+
+}  // namespace
+
+std::vector<MovingGrain> moving_grains(const DemSystem& sys, const Packing& initial, double speed, double gravity,
+                                       std::size_t limit) {
+  const std::size_t n = sys.size();
+  std::vector<double> radius(n);
+  double top = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    radius[i] = bounding_radius(initial.shapes[i]);
+    top = std::max(top, sys.centroid(i).z());
+  }
+  Kinetics k;
+  measure(sys, radius, gravity, k);
+  std::vector<std::size_t> order;
+  for (std::size_t i = 0; i < n; ++i)
+    if (k.speed[i] >= speed) order.push_back(i);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return k.speed[a] > k.speed[b]; });
+  if (order.size() > limit) order.resize(limit);
+  std::vector<MovingGrain> out;
+  if (order.empty()) return out;
+  const ContactCounts c = count_contacts(sys, initial);
+  for (std::size_t i : order) {
+    MovingGrain m;
+    m.id = initial.ids[i];
+    m.height = top > 0.0 ? sys.centroid(i).z() / top : 0.0;
+    m.speed = sys.velocity(i).norm();
+    m.spin = sys.angular_velocity(i).norm();
+    m.kinetic_ratio = k.ratio[i];  // KE / (m r): divided by g below
+    m.particle_contacts = c.particles[i];
+    m.wall_contacts = c.walls[i];
+    m.on_floor = c.floor[i] != 0;
+    out.push_back(m);
+  }
+  return out;
+}
+
+nlohmann::json rest_outcome_to_json(const RestOutcome& o) {
+  nlohmann::json grains = nlohmann::json::array();
+  for (const MovingGrain& m : o.moving_grains)
+    grains.push_back({{"id", m.id},
+                      {"height_over_bed_top", m.height},
+                      {"speed", m.speed},
+                      {"spin", m.spin},
+                      {"kinetic_ratio", m.kinetic_ratio},
+                      {"particle_contacts", m.particle_contacts},
+                      {"wall_contacts", m.wall_contacts},
+                      {"on_floor", m.on_floor}});
+  return {{"reason", o.reason},
+          {"mode", o.mode},
+          {"rest_time", o.reason == "max_time" ? nlohmann::json(nullptr) : nlohmann::json(o.rest_time)},
+          {"end_time", o.end_time},
+          {"window_s", o.window},
+          {"speed_threshold", o.speed_threshold},
+          {"rattlers_allowed", o.rattlers_allowed},
+          {"rattlers", o.rattlers},
+          {"moving_at_end", o.moving},
+          {"bed_kinetic_ratio", o.bed_kinetic_ratio},
+          {"drift_over_r", o.drift_ratio},
+          {"checks", o.checks},
+          {"moving_grains", grains}};
+}
+
+DepositionResult run_deposition(const DemScene& scene, const Packing& initial, const DemBoundary& boundary,
+                                const DepositionObserver& observer, RestOutcome& outcome) {
   DemSystem sys(initial, scene, boundary);
+  if (observer.prepare) observer.prepare(sys);
   DepositionResult res;
   res.boundary = boundary;
+  const std::size_t n = initial.size();
+  std::vector<double> radius(n);
   double z_top = 0.0, r_mean = 0.0, d_mean = 0.0;
-  for (std::size_t i = 0; i < initial.size(); ++i) {
-    z_top = std::max(z_top, sys.centroid(i).z() + bounding_radius(initial.shapes[i]));
-    r_mean += bounding_radius(initial.shapes[i]);
+  for (std::size_t i = 0; i < n; ++i) {
+    radius[i] = bounding_radius(initial.shapes[i]);
+    z_top = std::max(z_top, sys.centroid(i).z() + radius[i]);
+    r_mean += radius[i];
     d_mean += 2.0 * initial.shapes[i].max_semi_axis();
   }
-  r_mean /= double(initial.size());
-  d_mean /= double(initial.size());
+  r_mean /= double(n);
+  d_mean /= double(n);
   res.placement_height = z_top;
+  const DemRestCriterion& rc = scene.rest;
+  const bool robust = rc.mode == DemRestCriterion::Mode::rattlers;
   const double g = scene.effects.gravity ? scene.gravity : 0.0;
   // No rest check before the top of the column could have reached the floor.
   const double t_fall = g > 0.0 ? std::sqrt(2.0 * std::max(z_top, 0.0) / g) : 0.0;
-  const double v_rest = scene.rest.speed_ratio * std::sqrt(g * r_mean);
+  const double v_rest = rc.speed_ratio * std::sqrt(g * r_mean);
   const std::uint64_t check_steps =
-      std::max<std::uint64_t>(1, std::uint64_t(std::llround(scene.rest.check_interval / sys.time_step())));
+      std::max<std::uint64_t>(1, std::uint64_t(std::llround(rc.check_interval / sys.time_step())));
+  const double check_dt = double(check_steps) * sys.time_step();
+  // The quiet window: the natural time of a grain, sqrt(r/g), times `window`; at least one check
+  // interval (two checks, as the `all` mode).
+  const double window = g > 0.0 ? std::max(rc.window * std::sqrt(r_mean / g), check_dt) : check_dt;
+  // A bed of a few grains has no "rattler" to leave out: at least one only from 20 grains on.
+  std::size_t allowed = 0;
+  if (rc.rattler_fraction > 0.0)
+    allowed = std::max<std::size_t>(std::size_t(std::floor(rc.rattler_fraction * double(n))), n >= 20 ? 1 : 0);
+  outcome = RestOutcome{};
+  outcome.mode = robust ? "rattlers" : "all";
+  outcome.window = robust ? window : check_dt;
+  outcome.speed_threshold = v_rest;
+  outcome.rattlers_allowed = robust ? allowed : 0;
+
   const std::uint64_t frame_steps =
       scene.output.frame_interval > 0.0
           ? std::max<std::uint64_t>(1, std::uint64_t(std::llround(scene.output.frame_interval / sys.time_step())))
           : 0;
   int frame_no = 0;
+  const auto& frame = observer.frame;
+  const auto& progress = observer.progress;
   if (frame && frame_steps) frame(sys, frame_no++);
   auto wall0 = std::chrono::steady_clock::now();
   auto last_report = wall0;
   std::uint64_t last_steps = 0;
+  // Mode all: two consecutive quiet checks.
   bool quiet_before = false;
   double quiet_since = 0.0;
-  while (sys.time() < scene.rest.max_time) {
+  // Mode rattlers: the open window (start, positions at its start, grains left out).
+  bool window_open = false;
+  double window_start = 0.0;
+  std::vector<Eigen::Vector3d> x0(n);
+  std::vector<char> left_out(n, 0), union_out(n, 0);
+  std::size_t left_count = 0;
+  Kinetics kin;
+  bool at_rest = false;
+  double rest_at = 0.0;  // simulated time of the check at which the criterion held
+  RestCheck last_check;
+  while (sys.time() < rc.max_time) {
     std::uint64_t chunk = check_steps;
     if (frame_steps) chunk = std::min(chunk, frame_steps - sys.steps() % frame_steps);
     sys.step(chunk);
     if (frame_steps && frame && sys.steps() % frame_steps == 0) frame(sys, frame_no++);
-    const double ratio = sys.mean_kinetic_ratio();
-    const double vmax = sys.max_speed();
-    const bool quiet = g > 0.0 && sys.time() > t_fall && ratio < scene.rest.kinetic_ratio && vmax < v_rest;
     const auto now = std::chrono::steady_clock::now();
     if (progress && scene.output.progress_interval > 0.0 &&
         std::chrono::duration<double>(now - last_report).count() >= scene.output.progress_interval) {
@@ -293,15 +446,109 @@ DepositionResult run_deposition(const DemScene& scene, const Packing& initial, c
       last_report = now;
       last_steps = sys.steps();
     }
-    if (quiet && quiet_before) {
-      res.settled = true;
-      res.rest_time = quiet_since;
-      break;
+    if (!(g > 0.0 && sys.time() > t_fall)) continue;
+
+    RestCheck ck;
+    ck.time = sys.time();
+    ck.kinetic_ratio = sys.mean_kinetic_ratio();
+    ck.max_speed = sys.max_speed();
+    ck.all_quiet = ck.kinetic_ratio < rc.kinetic_ratio && ck.max_speed < v_rest;
+    ++outcome.checks;
+
+    // --- mode rattlers: the bed without its free rattlers, over a window -------------------------
+    measure(sys, radius, g, kin);
+    std::size_t moving = 0, union_count = window_open ? left_count : 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool mv = kin.speed[i] >= v_rest;
+      moving += mv ? 1 : 0;
+      union_out[i] = char((window_open && left_out[i]) || mv);
+      if (mv && !(window_open && left_out[i])) ++union_count;
     }
-    if (quiet && !quiet_before) quiet_since = sys.time();
-    quiet_before = quiet;
+    ck.moving = moving;
+    bool instant = union_count <= allowed;
+    if (instant && moving > 0) {
+      // Only the few moving grains need their contacts: one inspection pass, rarely.
+      const ContactCounts cc = count_contacts(sys, initial);
+      for (std::size_t i = 0; i < n; ++i)
+        if (kin.speed[i] >= v_rest && cc.particles[i] + cc.walls[i] > rc.rattler_contacts) ++ck.moving_caged;
+      instant = ck.moving_caged == 0;
+    }
+    double bed_ratio = 0.0, bed_speed = 0.0;
+    std::size_t bed_n = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (union_out[i]) continue;
+      bed_ratio += kin.ratio[i];
+      bed_speed = std::max(bed_speed, kin.speed[i]);
+      ++bed_n;
+    }
+    bed_ratio = bed_n ? bed_ratio / double(bed_n) : 0.0;
+    ck.bed_kinetic_ratio = bed_ratio;
+    ck.bed_max_speed = bed_speed;
+    instant = instant && bed_n > 0 && bed_ratio < rc.kinetic_ratio && bed_speed < v_rest;
+    bool window_holds = false;
+    if (instant && window_open) {
+      double drift = 0.0;
+      for (std::size_t i = 0; i < n; ++i)
+        if (!union_out[i]) drift = std::max(drift, (sys.centroid(i) - x0[i]).norm() / radius[i]);
+      ck.drift_ratio = drift;
+      window_holds = drift <= rc.displacement_ratio;
+    }
+    if (instant && window_open && window_holds) {
+      left_out.swap(union_out);
+      left_count = union_count;
+    } else if (instant) {
+      // Open (or re-open after a drift) the window at this check.
+      window_open = true;
+      window_start = sys.time();
+      for (std::size_t i = 0; i < n; ++i) {
+        x0[i] = sys.centroid(i);
+        left_out[i] = char(kin.speed[i] >= v_rest);
+      }
+      left_count = moving;
+    } else {
+      window_open = false;
+      left_count = 0;
+    }
+    ck.bed_quiet = instant && window_open;
+    ck.rattlers = window_open ? left_count : 0;
+    ck.window_start = window_open ? window_start : -1.0;
+    if (!at_rest) {
+      if (!robust && ck.all_quiet && quiet_before) {
+        at_rest = true;
+        outcome.reason = "rest";
+        outcome.rest_time = quiet_since;
+      } else if (robust && window_open && sys.time() - window_start >= window * (1.0 - 1e-9)) {
+        at_rest = true;
+        outcome.reason = "rest_with_rattlers";
+        outcome.rest_time = window_start;
+      }
+      if (ck.all_quiet && !quiet_before) quiet_since = sys.time();
+      quiet_before = ck.all_quiet;
+      if (at_rest) {
+        ck.rest_reached = true;
+        rest_at = sys.time();
+        outcome.rattlers = robust ? left_count : 0;
+        outcome.bed_kinetic_ratio = robust ? ck.bed_kinetic_ratio : ck.kinetic_ratio;
+        outcome.drift_ratio = ck.drift_ratio;
+      }
+    }
+    if (observer.check) observer.check(ck, sys);
+    last_check = ck;
+    if (at_rest && sys.time() >= rest_at + observer.run_on) break;
   }
   if (frame && frame_steps && sys.steps() % frame_steps != 0) frame(sys, frame_no++);
+  outcome.end_time = sys.time();
+  {
+    std::vector<MovingGrain> mg = moving_grains(sys, initial, v_rest, g, n);
+    outcome.moving = mg.size();
+    if (mg.size() > 20) mg.resize(20);
+    outcome.moving_grains = std::move(mg);
+  }
+  if (!at_rest) {
+    outcome.rattlers = last_check.rattlers;
+    outcome.bed_kinetic_ratio = last_check.bed_kinetic_ratio;
+    outcome.drift_ratio = last_check.drift_ratio;
+  }
   res.packing = sys.packing();
   res.contacts = sys.contacts();
   res.energy = sys.energy();
@@ -312,6 +559,8 @@ DepositionResult run_deposition(const DemScene& scene, const Packing& initial, c
   res.rayleigh_time = sys.rayleigh_time();
   res.steps = sys.steps();
   res.simulated_time = sys.time();
+  res.settled = at_rest;
+  res.rest_time = at_rest ? outcome.rest_time : 0.0;
   res.mean_kinetic_ratio = sys.mean_kinetic_ratio();
   res.max_speed = sys.max_speed();
   double sum = 0.0, mx = 0.0;

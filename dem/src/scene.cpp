@@ -67,6 +67,10 @@ void DemScene::validate() const {
   require(rest.speed_ratio > 0.0, "rest.speed_ratio", "must be > 0");
   require(rest.check_interval > 0.0, "rest.check_interval", "must be > 0 s");
   require(rest.max_time > 0.0, "rest.max_time", "must be > 0 s");
+  require(rest.rattler_contacts >= 0, "rest.rattler_contacts", "must be >= 0");
+  require(rest.rattler_fraction >= 0.0 && rest.rattler_fraction <= 0.1, "rest.rattler_fraction", "must be in [0, 0.1]");
+  require(rest.window >= 0.0 && std::isfinite(rest.window), "rest.window", "must be >= 0 (units of sqrt(r/g))");
+  require(rest.displacement_ratio > 0.0, "rest.displacement_ratio", "must be > 0");
   require(accuracy.safety_factor > 0.0 && accuracy.safety_factor <= accuracy.max_safety_factor,
           "accuracy.safety_factor", "must be in (0, accuracy.max_safety_factor]");
   require(accuracy.max_safety_factor > 0.0 && accuracy.max_safety_factor <= 1.0, "accuracy.max_safety_factor",
@@ -179,6 +183,12 @@ DemScene read_dem_scene(const std::filesystem::path& file) {
     s.rest.speed_ratio = p->number("speed_ratio", s.rest.speed_ratio, 1e-12, 10.0);
     s.rest.check_interval = p->number("check_interval", s.rest.check_interval, 1e-9, 1e6);
     s.rest.max_time = p->number("max_time", s.rest.max_time, 1e-9, 1e7);
+    s.rest.mode = p->string("mode", "rattlers", {"all", "rattlers"}) == "all" ? DemRestCriterion::Mode::all
+                                                                           : DemRestCriterion::Mode::rattlers;
+    s.rest.rattler_contacts = int(p->integer("rattler_contacts", s.rest.rattler_contacts, 0, 1000));
+    s.rest.rattler_fraction = p->number("rattler_fraction", s.rest.rattler_fraction, 0.0, 0.1);
+    s.rest.window = p->number("window", s.rest.window, 0.0, 1e6);
+    s.rest.displacement_ratio = p->number("displacement_ratio", s.rest.displacement_ratio, 1e-12, 10.0);
     p->finish();
   }
   if (auto p = r.optional_object("accuracy")) {
@@ -253,7 +263,12 @@ nlohmann::json dem_scene_to_json(const DemScene& s) {
   j["rest"] = {{"kinetic_ratio", s.rest.kinetic_ratio},
                {"speed_ratio", s.rest.speed_ratio},
                {"check_interval", s.rest.check_interval},
-               {"max_time", s.rest.max_time}};
+               {"max_time", s.rest.max_time},
+               {"mode", s.rest.mode == DemRestCriterion::Mode::all ? "all" : "rattlers"},
+               {"rattler_contacts", s.rest.rattler_contacts},
+               {"rattler_fraction", s.rest.rattler_fraction},
+               {"window", s.rest.window},
+               {"displacement_ratio", s.rest.displacement_ratio}};
   j["accuracy"] = {{"safety_factor", s.accuracy.safety_factor},
                    {"max_safety_factor", s.accuracy.max_safety_factor},
                    {"curvature_limit", s.accuracy.curvature_limit},

@@ -49,16 +49,33 @@ struct DemPlacement {
   int max_tries = 4000;           ///< attempts per particle before the column grows by 2 %
 };
 
-/// When the deposition is over. The bed is at rest when, at two consecutive checks after the
-/// column's free-fall time, both
-///   mean_i KE_i / (m_i g r_i) < kinetic_ratio   (translational + rotational KE, r_i bounding radius)
-///   max_i |v_i| < speed_ratio sqrt(g r_mean)
-/// hold; the run stops anyway at max_time of simulated time (then meta.json says settled = false).
+/// When the deposition is over (docs/scenes-dem.md, "The rest criterion"). Checked every
+/// check_interval of simulated time once the column's free-fall time sqrt(2 z_top / g) has
+/// passed, with r_i the bounding radius about the centroid, KE_i translational + rotational and
+/// the "speed" of a grain s_i = sqrt(2 KE_i / m_i) (so that a grain spinning in place counts):
+///
+///  * mode `all` (the criterion of sessions 1-2): at two consecutive checks
+///      mean_i KE_i / (m_i g r_i) < kinetic_ratio  and  max_i |v_i| < speed_ratio sqrt(g r_mean);
+///  * mode `rattlers` (default): the same two bounds over the bed without its free rattlers, held
+///    over a window of `window` x sqrt(r_mean / g), during which no grain outside the rattlers
+///    moved more than `displacement_ratio` x r_i. A rattler is a grain with s_i >= speed_ratio
+///    sqrt(g r_mean) at some check of the window while touching at most `rattler_contacts`
+///    bodies (particles + walls); at most max(1, floor(rattler_fraction N)) may be left out.
+///    Any moving grain with more contacts than that is part of the bed and keeps the run going.
+///
+/// The run stops anyway at max_time of simulated time (then meta.json says settled = false and
+/// the reason "max_time").
 struct DemRestCriterion {
+  enum class Mode : unsigned char { all, rattlers };
   double kinetic_ratio = 1e-5;
   double speed_ratio = 0.01;
   double check_interval = 0.05;  ///< simulated s between checks
   double max_time = 30.0;        ///< s
+  Mode mode = Mode::rattlers;
+  int rattler_contacts = 2;          ///< most contacts a free rattler may have
+  double rattler_fraction = 0.01;    ///< most rattlers left out, fraction of N (at least 1)
+  double window = 5.0;               ///< quiet window, units of sqrt(r_mean / g) (mode rattlers)
+  double displacement_ratio = 0.01;  ///< largest drift of a bed grain over the window / r_i
 };
 
 /// Accuracy knobs of the DEM in one place (STYLE 9).
