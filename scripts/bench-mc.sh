@@ -15,6 +15,13 @@
 #   --presets-100k  between the "mc-bench-100k" markers: spheres and the four presets at
 #            N = 100 000 at the recommended kappa = 0.05 (about 100 s CPU for the spheres, 3-4x that
 #            per preset); each row is written as soon as its run ends.
+#   --ratio  between the "mc-bench-ratio" markers: the non-sphere / sphere cost at N = 1000 and
+#            10 000, one thread, kappa = 0.05, centre-of-mass split (`bench_mc_pack run --shape S
+#            --n N --split com --growth-rate 0.05 --threads 1`); median of 3 runs at N = 1000
+#            (BENCH_MC_REPEATS overrides), 1 at 10 000 (BENCH_MC_REPEATS_10K); CPU and wall time.
+#   --speedup  between the "mc-bench-speedup" markers: wall and CPU time with 1 and 2 threads for
+#            10 000 and 100 000 spheres and 10 000 prolate spheroids (kappa = 0.05), with a check
+#            that both thread counts give the same phi, final overlap and sweeps.
 # OpenMP threads wait passively (OMP_WAIT_POLICY=passive): on a shared machine a spinning thread
 # burns its time slice while its partner waits for a core (measured: 2 threads, 1000 spheres,
 # 207 s wall with active waiting, 5 s passive).
@@ -35,9 +42,11 @@ while [[ $# -gt 0 ]]; do
     --full) mode=full ;;
     --full-more) mode=full-more ;;
     --presets-100k) mode=presets-100k ;;
+    --ratio) mode=ratio ;;
+    --speedup) mode=speedup ;;
     --build) build="$2"; shift ;;
     --threads) threads="$2"; shift ;;
-    *) echo "usage: $0 [--quick|--full|--full-more|--presets-100k] [--build DIR] [--threads T]" >&2; exit 2 ;;
+    *) echo "usage: $0 [--quick|--full|--full-more|--presets-100k|--ratio|--speedup] [--build DIR] [--threads T]" >&2; exit 2 ;;
   esac
   shift
 done
@@ -70,7 +79,7 @@ import json, os, subprocess, time, math, datetime, platform
 bin_ = os.environ["BENCH_MC_BIN"]; work = os.environ["BENCH_MC_WORK"]; mode = os.environ["BENCH_MC_MODE"]
 threads = os.environ["BENCH_MC_THREADS"]; doc = os.environ["BENCH_MC_DOC"]; cmd = os.environ["BENCH_MC_CMD"]
 commit = os.environ["BENCH_MC_COMMIT"]
-marker = {"full": "mc-bench-full", "full-more": "mc-bench-full-more", "presets-100k": "mc-bench-100k"}.get(mode, "mc-bench")
+marker = {"full": "mc-bench-full", "full-more": "mc-bench-full-more", "presets-100k": "mc-bench-100k", "ratio": "mc-bench-ratio", "speedup": "mc-bench-speedup"}.get(mode, "mc-bench")
 
 def run(**kw):
     args = [bin_, "run", "--threads", str(kw.pop("threads", threads))]
@@ -263,6 +272,60 @@ def presets_100k():
             "%.1f×" % (r["cpu"] / sphere["cpu"]) if sphere and sh != "sphere" else ""))
         sections[idx] = head + "\n".join(rows)
         flush()
+
+def median(xs):
+    xs = sorted(xs)
+    k = len(xs) // 2
+    return xs[k] if len(xs) % 2 else 0.5 * (xs[k - 1] + xs[k])
+
+def ratio():
+    shapes = ["sphere", "prolate", "oblate", "carrot", "half-dome"]
+    reps = {1000: int(os.environ.get("BENCH_MC_REPEATS", "3")), 10000: int(os.environ.get("BENCH_MC_REPEATS_10K", "1"))}
+    rows = []
+    head = ("### Non-sphere / sphere cost (`bench_mc_pack run --shape S --n N --split com --growth-rate 0.05 --threads 1`; "
+            "log-normal σ = 0.25, seed 20240611, sum, normalised rotation, tolerance 1e-4; median over the repeats)\n\n"
+            "| N | shape | repeats | φ | sweeps | cpu s | wall s | cpu / sphere | wall / sphere | solver queries per sweep | of which apart | rejected by last normal / centre line per sweep |\n"
+            "|---|---|---|---|---|---|---|---|---|---|---|---|\n")
+    sections.append(head)
+    idx = len(sections) - 1
+    for n in [1000, 10000]:
+        base = None
+        for sh in shapes:
+            rs = [run(shape=sh, n=n, split="com", growth_rate=0.05, threads=1) for _ in range(reps[n])]
+            r = dict(rs[0]); r["cpu"] = median([x["cpu"] for x in rs]); r["wall"] = median([x["wall"] for x in rs])
+            if sh == "sphere": base = r
+            sw = max(1, r["sweeps"])
+            rows.append("| %d | %s | %d | %.4f | %d | %.2f | %.2f | %s | %s | %.0f | %.0f | %s |" % (
+                n, sh, len(rs), r["phi"], r["sweeps"], r["cpu"], r["wall"],
+                "%.2f×" % (r["cpu"] / base["cpu"]) if sh != "sphere" else "1", "%.2f×" % (r["wall"] / base["wall"]) if sh != "sphere" else "1",
+                r["contact_queries"] / sw, r.get("solver_separated", 0) / sw,
+                "%.0f / %.0f" % (r.get("rejected_previous_normal", 0) / sw, r.get("rejected_centre_line", 0) / sw) if sh != "sphere" else "–"))
+            sections[idx] = head + "\n".join(rows)
+            flush()
+
+def speedup():
+    rows = []
+    head = ("### 1 vs 2 threads (κ = 0.05, centre-of-mass split; the same run with `--threads 1` and `--threads 2`, OMP_WAIT_POLICY=passive)\n\n"
+            "| shape | N | threads | φ (12 digits) | final mean overlap | sweeps | cpu s | wall s | speed-up (wall) | same result |\n"
+            "|---|---|---|---|---|---|---|---|---|---|\n")
+    sections.append(head)
+    idx = len(sections) - 1
+    for sh, n in [("sphere", 10000), ("prolate", 10000), ("sphere", 100000)]:
+        one = run(shape=sh, n=n, growth_rate=0.05, threads=1, **rec)
+        two = run(shape=sh, n=n, growth_rate=0.05, threads=2, **rec)
+        same = one["phi"] == two["phi"] and one["mean_overlap"] == two["mean_overlap"] and one["sweeps"] == two["sweeps"]
+        for r in [one, two]:
+            rows.append("| %s | %d | %d | %.12f | %.6e | %d | %.1f | %.1f | %s | %s |" % (
+                sh, n, r["threads"], r["phi"], r["mean_overlap"], r["sweeps"], r["cpu"], r["wall"],
+                "%.2f" % (one["wall"] / r["wall"]) if r is two else "", ("yes" if same else "**no**") if r is two else ""))
+        sections[idx] = head + "\n".join(rows)
+        flush()
+
+if mode in ("ratio", "speedup"):
+    ratio() if mode == "ratio" else speedup()
+    flush()
+    print("bench-mc: wrote", doc)
+    raise SystemExit(0)
 
 if mode == "presets-100k":
     presets_100k()

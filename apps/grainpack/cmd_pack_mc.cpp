@@ -116,7 +116,11 @@ void run_pack_mc(const PackMcArgs& a, const std::string& command_line) {
   meta["narrow_phase"] = {{"queries", r.contact_counters.queries},
                           {"fallbacks", r.contact_counters.fallbacks},
                           {"not_converged", r.contact_counters.not_converged},
-                          {"failures", r.contact_counters.failures}};
+                          {"failures", r.contact_counters.failures},
+                          {"iterations", r.contact_counters.iterations},
+                          {"queries_apart", r.solver_separated},
+                          {"rejected_by_last_normal", r.rejected_previous_normal},
+                          {"rejected_by_centre_line", r.rejected_centre_line}};
   int threads = 1;
 #ifdef _OPENMP
   threads = o.threads > 0 ? o.threads : omp_get_max_threads();
