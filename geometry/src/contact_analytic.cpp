@@ -156,7 +156,7 @@ void write_shape(std::ostringstream& out, const char* name, const PolyEllipsoid&
 /// Rotation matrix of q / |q| for any finite non-zero q. The factor 2 / |q|^2 makes the matrix
 /// orthogonal to round-off without normalising q first (one division, no square root); quaternions
 /// too small or too large to square are rescaled first.
-Eigen::Matrix3d rotation_of(const Eigen::Quaterniond& quaternion) {
+[[gnu::always_inline]] inline Eigen::Matrix3d rotation_of(const Eigen::Quaterniond& quaternion) {
   Eigen::Vector4d c = quaternion.coeffs();  // x, y, z, w
   double n2 = c.squaredNorm();
   if (!(n2 > 1e-280 && n2 < 1e280)) {
@@ -186,17 +186,31 @@ struct SupportEval {
   double inverse = 0.0;   // 1 / h(m)
 };
 
+/// a_k^+ squared when m >= 0 (the + side, as PolyEllipsoid::octant_axes), else a_k^- squared,
+/// without a branch: t * plus + (1 - t) * minus with t in {0, 1} is exact (one term is 0).
+inline double select_octant(double m, double plus, double minus) {
+  const double t = static_cast<double>(m >= 0.0);
+  return t * plus + (1.0 - t) * minus;
+}
+
+/// `Predictable`: the signs of m are likely those of the previous call at this site (Newton
+/// iterations), so branches are the cheapest selection; otherwise (the first evaluation of a query,
+/// whose signs are random) the branch-free select_octant, which saves the mispredictions.
+template <bool Predictable = true>
 inline void support_eval(const std::array<double, 6>& axes2, bool ellipsoid, const Eigen::Vector3d& m,
                          SupportEval& out) {
-  // Branches, not index arithmetic: measured faster (the octant rarely changes between the
-  // iterations of one query, so the branches predict well; a computed-index load sits on the
-  // critical path every time). An ellipsoid has one semi-axis per axis: no sign test at all (the
-  // first evaluation of a query has unpredictable signs).
+  // Branches, not index arithmetic, inside the iterations: measured faster (the octant rarely
+  // changes between the iterations of one query, so the branches predict well; a computed-index
+  // load sits on the critical path every time). An ellipsoid has one semi-axis per axis: no sign
+  // test at all.
   if (ellipsoid)
     out.a2 = {axes2[0], axes2[2], axes2[4]};
-  else
+  else if constexpr (Predictable)
     out.a2 = {m[0] >= 0.0 ? axes2[0] : axes2[1], m[1] >= 0.0 ? axes2[2] : axes2[3],
               m[2] >= 0.0 ? axes2[4] : axes2[5]};
+  else
+    out.a2 = {select_octant(m[0], axes2[0], axes2[1]), select_octant(m[1], axes2[2], axes2[3]),
+              select_octant(m[2], axes2[4], axes2[5])};
   const Eigen::Vector3d q = out.a2.cwiseProduct(m);
   out.value = std::sqrt(q.dot(m));
   out.inverse = 1.0 / out.value;
@@ -271,6 +285,7 @@ struct Point {
 /// trial point n + t T u is passed as is): f and the support values are homogeneous of degree 1, so
 /// they are computed at v and scaled by 1 / |v|, and the square root of |v|^2 runs alongside the
 /// support square roots instead of before them. Precondition: |v|^2 neither underflows nor overflows.
+template <bool Predictable = true>
 [[gnu::always_inline]] inline void evaluate(const Problem& p, const Eigen::Vector3d& v_in, Point& x) {
   // Work on local copies and store once at the end: the output may alias the input as far as
   // the compiler knows, and reloading after every store serialised the two bodies (measured 1.8x
@@ -279,8 +294,8 @@ struct Point {
   const Eigen::Vector3d mb = -(p.r.transpose() * v);
   const double norm = std::sqrt(v.squaredNorm());
   SupportEval sa, sb;
-  support_eval(p.a2, p.a_ellipsoid, v, sa);
-  support_eval(p.b2, p.b_ellipsoid, mb, sb);
+  support_eval<Predictable>(p.a2, p.a_ellipsoid, v, sa);
+  support_eval<Predictable>(p.b2, p.b_ellipsoid, mb, sb);
   const double inverse_norm = 1.0 / norm;
   x.n = v * inverse_norm;
   x.m = mb * -inverse_norm;
@@ -519,8 +534,11 @@ bool certified_global(const PolyEllipsoid& a, const PolyEllipsoid& b, double f) 
 Eigen::Vector3d scaled_centre_line(const Problem& p) {
   const Eigen::Matrix3d& r = p.r;
   const Eigen::Vector3d db = r.transpose() * p.d;  // d in B's frame; B faces -d
-  const Eigen::Vector3d ma(p.a2[p.d[0] >= 0.0 ? 0 : 1], p.a2[p.d[1] >= 0.0 ? 2 : 3], p.a2[p.d[2] >= 0.0 ? 4 : 5]);
-  const Eigen::Vector3d mb(p.b2[db[0] <= 0.0 ? 0 : 1], p.b2[db[1] <= 0.0 ? 2 : 3], p.b2[db[2] <= 0.0 ? 4 : 5]);
+  // Branch-free: the signs are random from query to query.
+  const Eigen::Vector3d ma(select_octant(p.d[0], p.a2[0], p.a2[1]), select_octant(p.d[1], p.a2[2], p.a2[3]),
+                           select_octant(p.d[2], p.a2[4], p.a2[5]));
+  const Eigen::Vector3d mb(select_octant(-db[0], p.b2[0], p.b2[1]), select_octant(-db[1], p.b2[2], p.b2[3]),
+                           select_octant(-db[2], p.b2[4], p.b2[5]));
   // Along the centre line: h_A = |diag(a) d|, h_B = |diag(b) R^T d| (squared semi-axes of the
   // facing octants), and the tangent ellipsoid hB diag(a^2) + hA R diag(b^2) R^T (symmetric).
   const double ha = std::sqrt(ma.dot(p.d.cwiseAbs2())), hb = std::sqrt(mb.dot(db.cwiseAbs2()));
@@ -585,7 +603,7 @@ void solve_support_contact(const PolyEllipsoid& a, const Pose& pose_a, const Pol
   Eigen::Vector3d start;
   if (options.initial_normal != nullptr && finite(*options.initial_normal) &&
       start_direction(p.ra.transpose() * *options.initial_normal, start)) {
-    evaluate(p, start, best.x);
+    evaluate<false>(p, start, best.x);
     have_start = true;
   }
   Eigen::Vector3d line;
@@ -596,7 +614,7 @@ void solve_support_contact(const PolyEllipsoid& a, const Pose& pose_a, const Pol
     // Newton iterations). The centre line is still among the multi-start directions.
     Eigen::Vector3d scaled;
     if (!start_direction(scaled_centre_line(p), scaled)) scaled = line;
-    evaluate(p, scaled, best.x);
+    evaluate<false>(p, scaled, best.x);
     have_start = true;
   }
   if (have_start) {
@@ -648,7 +666,7 @@ void solve_support_contact(const PolyEllipsoid& a, const Pose& pose_a, const Pol
     Point evaluated[14 + dense_keep];
     int order[14 + dense_keep];
     for (int i = 0; i < count; ++i) {
-      evaluate(p, starts[i], evaluated[i]);
+      evaluate<false>(p, starts[i], evaluated[i]);
       int j = i;
       const double fi = std::isfinite(evaluated[i].f) ? evaluated[i].f : std::numeric_limits<double>::infinity();
       while (j > 0 && !(evaluated[order[j - 1]].f <= fi)) {
