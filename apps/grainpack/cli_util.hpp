@@ -15,6 +15,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 
 namespace grainpack::cli {
 
@@ -32,10 +33,17 @@ inline void require_positive(double value, const std::string& option) {
   }
 }
 
-/// Parses "NAME" (preset) or "a1+,a1-,a2+,a2-,a3+,a3-" (ratios, scaled so the largest is 1) and
-/// scales it so that its major semi-length is `size` (m).
-inline ShapeArgument parse_shape_argument(const std::string& text, double size, const std::string& option = "--shape") {
-  require_positive(size, "--size");
+/// A shape selection without a size: the preset's canonical name (or "custom" for six ratios)
+/// and the ratios a1+,a1-,a2+,a2-,a3+,a3- (fractions of the major semi-length, the largest 1).
+struct ShapeSelection {
+  std::string name;
+  SemiAxes ratios;
+};
+
+/// Parses "NAME" (preset) or "a1+,a1-,a2+,a2-,a3+,a3-" (ratios, scaled so the largest is 1), the
+/// one shape-selection rule of every subcommand (--shape of assemble / pack dem, each item of
+/// study --shapes). Bad text: UsageError "<option>: <reason>".
+inline ShapeSelection parse_shape_selection(const std::string& text, const std::string& option = "--shape") {
   std::string name = "custom";
   try {
     name = shape_preset(text).name;
@@ -43,8 +51,18 @@ inline ShapeArgument parse_shape_argument(const std::string& text, double size, 
     // not a preset name: six ratios, checked below
   }
   try {
-    const SemiAxes ratios = parse_shape_ratios(text);
-    return {name, scaled_shape(ratios, size)};
+    return {name, parse_shape_ratios(text)};
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(option + ": " + e.what());
+  }
+}
+
+/// parse_shape_selection scaled so that the major semi-length is `size` (m).
+inline ShapeArgument parse_shape_argument(const std::string& text, double size, const std::string& option = "--shape") {
+  require_positive(size, "--size");
+  ShapeSelection s = parse_shape_selection(text, option);
+  try {
+    return {std::move(s.name), scaled_shape(s.ratios, size)};
   } catch (const std::invalid_argument& e) {
     throw UsageError(option + ": " + e.what());
   }

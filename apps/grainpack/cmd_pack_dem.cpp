@@ -1,5 +1,6 @@
 // grainpack pack dem: gravitational deposition by DEM (spec §2.2) into DIR/packing.csv,
 // DIR/meta.json, DIR/contacts.csv and optional DIR/frames/frame_NNNNN.vtp + DIR/settled.vtp.
+#include "cli_util.hpp"
 #include "commands.hpp"
 
 #include "grainpack/dem/contacts_io.hpp"
@@ -49,12 +50,9 @@ nlohmann::json boundary_json(const DemBoundary& b) {
 void run_pack_dem(const PackDemArgs& a, const std::string& command_line) {
   DemScene scene = a.scene.empty() ? default_dem_scene() : read_dem_scene(a.scene);
   if (!a.shape.empty()) {
-    try {
-      scene.assembly.shape_ratios = parse_shape_ratios(a.shape);
-    } catch (const std::exception& e) {
-      throw UsageError(std::string("--shape: ") + e.what());
-    }
-    scene.assembly.shape_name = a.shape.find(',') == std::string::npos ? shape_preset(a.shape).name : "custom";
+    const ShapeSelection shape = parse_shape_selection(a.shape, "--shape");
+    scene.assembly.shape_ratios = shape.ratios;
+    scene.assembly.shape_name = shape.name;
     scene.assembly_file.reset();
   }
   if (a.count >= 0) {

@@ -1,4 +1,5 @@
 // grainpack study: the spec's comparison of the two generators, shape by shape.
+#include "cli_util.hpp"
 #include "commands.hpp"
 #include "study.hpp"
 
@@ -43,13 +44,7 @@ void run(const StudyArgs& a) {
   }
   if (!a.shapes.empty()) {
     config.shapes = split_list(a.shapes);
-    for (const auto& s : config.shapes) {
-      try {
-        (void)parse_shape_ratios(s);
-      } catch (const std::invalid_argument& e) {
-        throw UsageError(std::string("--shapes: ") + e.what());
-      }
-    }
+    for (const auto& s : config.shapes) (void)parse_shape_selection(s, "--shapes");
   }
   if (a.count >= 0) {
     if (a.count < 2) throw UsageError("--count: expected at least 2 particles, got " + std::to_string(a.count));

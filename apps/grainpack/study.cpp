@@ -3,6 +3,7 @@
 
 #include "grainpack/dem/contacts_io.hpp"
 #include "grainpack/dem/simulation.hpp"
+#include "grainpack/geometry/assembly.hpp"
 #include "grainpack/geometry/json_config.hpp"
 #include "grainpack/geometry/packing_io.hpp"
 
@@ -187,8 +188,9 @@ nlohmann::json study_config_to_json(const StudyConfig& c) {
   j["count"] = c.count;
   j["seed"] = c.seed;
   j["threads"] = c.threads;
-  j["sizes"] = {{"description", c.sizes.describe()}, {"r0", c.sizes.r0}, {"sigma", c.sizes.sigma},
-                {"r_min", c.sizes.r_min}, {"r_max", c.sizes.r_max}};
+  // The assembly's own JSON of the distribution (kind and its parameters), plus a readable line.
+  j["sizes"] = size_distribution_to_json(c.sizes);
+  j["sizes"]["description"] = c.sizes.describe();
   j["mc"] = {{"phi0", c.mc.phi0},
              {"tolerance", c.mc.tolerance},
              {"max_sweeps", c.mc.max_sweeps},

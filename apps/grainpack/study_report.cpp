@@ -232,24 +232,27 @@ void write_figures(const StudyConfig& config, const std::vector<ShapeStudy>& sha
       plot.write(figures / (n + "_profile.svg"));
     }
     {
-      std::vector<double> tol, z_mc, z_dem;
-      for (const auto& p : s.mc.metrics.coordination_sweep) {
-        tol.push_back(p.tolerance);
-        z_mc.push_back(p.mean);
-      }
-      std::vector<double> tol_dem;
-      for (const auto& p : s.dem.metrics.coordination_sweep) {
-        tol_dem.push_back(p.tolerance);
-        z_dem.push_back(p.mean);
-      }
-      SeriesStyle m = style(colour_mc);
-      m.markers = true;
-      SeriesStyle d = style(colour_dem);
-      d.markers = true;
       SvgPlot plot(n + ": coordination number vs contact tolerance");
-      plot.x_axis("relative gap tolerance", AxisScale::log).y_axis("Z");
-      if (!tol.empty()) plot.line("Monte Carlo", tol, z_mc, m);
-      if (!tol_dem.empty()) plot.line("DEM deposition", tol_dem, z_dem, d);
+      plot.x_axis("relative gap tolerance ε", AxisScale::log).y_axis("Z");
+      // Z (solid) and Z without rattlers (dashed, only where some particles remain).
+      for (const GeneratorRun* r : {&s.mc, &s.dem}) {
+        std::vector<double> tol, z, tol_nr, z_nr;
+        for (const auto& p : r->metrics.coordination_sweep) {
+          tol.push_back(p.tolerance);
+          z.push_back(p.mean);
+          if (!(p.rattlers > 0 && p.mean_without_rattlers == 0.0)) {
+            tol_nr.push_back(p.tolerance);
+            z_nr.push_back(p.mean_without_rattlers);
+          }
+        }
+        const bool mc = r == &s.mc;
+        SeriesStyle st = style(mc ? colour_mc : colour_dem);
+        st.markers = true;
+        const std::string name = mc ? "Monte Carlo" : "DEM deposition";
+        if (!tol.empty()) plot.line(name, tol, z, st);
+        st.dashed = true;
+        if (!tol_nr.empty()) plot.line(name + ", without rattlers", tol_nr, z_nr, st);
+      }
       plot.write(figures / (n + "_z_vs_tolerance.svg"));
     }
     write_file_atomically(figures / (n + "_rose_mc.svg"),
@@ -330,7 +333,9 @@ std::string html_report(const StudyConfig& config, const std::vector<ShapeStudy>
        "in <code>metrics.json</code> and <code>summary.csv</code>.</p>\n";
 
   h << "<h2>Summary</h2>\n<table><tr><th>shape</th><th>generator</th><th>φ (region)</th><th>φ (domain)</th>"
-       "<th>region particles (wall band)</th><th>Z</th><th>Z w/o rattlers</th><th>rattlers</th><th>contact anisotropy a</th>"
+       "<th>region particles (wall band)</th><th>Z (ε = "
+    << fmt(config.metrics.gap_tolerance, 2) << ")</th><th>Z w/o rattlers (ε = " << fmt(config.metrics.gap_tolerance, 2)
+    << ")</th><th>rattlers</th><th>contact anisotropy a</th>"
        "<th>orientation anisotropy</th><th>local φ mean ± std</th><th>force chains (fraction of particles)</th>"
        "<th>generator time (s)</th><th>run</th></tr>\n";
   for (const auto& s : shapes) {
@@ -357,6 +362,36 @@ std::string html_report(const StudyConfig& config, const std::vector<ShapeStudy>
     }
   }
   h << "</table>\n";
+  // Z against the gap tolerance: geometric packings are very sensitive to it (docs/metrics.md "MC
+  // packings"), so the headline epsilon is named and the whole sweep shown.
+  h << "<h2>Coordination number against the gap tolerance ε</h2>\n<p class=\"note\">Z(ε): contacts per particle "
+       "with gap/(R<sub>i</sub>+R<sub>j</sub>) ≤ ε (overlaps always count); Z<sub>nr</sub>: the same after removing "
+       "rattlers recursively (fewer than "
+    << config.metrics.min_contacts_rattler << " contacts for MC, the frictionless d + 1; fewer than "
+    << std::min(config.metrics.min_contacts_rattler, 2)
+    << " for the frictional DEM beds, docs/study.md); \"–\" where the removal leaves no particle. The headline Z of the "
+       "summary uses ε = "
+    << fmt(config.metrics.gap_tolerance, 2)
+    << ". MC packings stop when the overlaps vanish, so their contact network is only resolved at the gap scale of "
+       "the last growth steps (≈ 1e-3 at the default growth rate): below it Z falls towards the overlapping pairs "
+       "alone.</p>\n<table><tr><th>shape</th><th>generator</th>";
+  {
+    const auto& sweep0 = shapes.empty() ? std::vector<CoordinationSweepPoint>{} : shapes.front().mc.metrics.coordination_sweep;
+    for (const auto& p : sweep0) h << "<th>Z(" << fmt(p.tolerance, 2) << ")</th>";
+    for (const auto& p : sweep0) h << "<th>Z<sub>nr</sub>(" << fmt(p.tolerance, 2) << ")</th>";
+    h << "</tr>\n";
+    for (const auto& s : shapes)
+      for (const GeneratorRun* r : {&s.mc, &s.dem}) {
+        h << "<tr><td>" << s.shape << "</td><td>" << (r == &s.mc ? "Monte Carlo" : "DEM") << "</td>";
+        for (const auto& p : r->metrics.coordination_sweep) h << "<td>" << fmt(p.mean, 3) << "</td>";
+        for (const auto& p : r->metrics.coordination_sweep) {
+          const bool empty = p.rattlers > 0 && p.mean_without_rattlers == 0.0;  // nothing left
+          h << "<td>" << (empty ? std::string("–") : fmt(p.mean_without_rattlers, 3)) << "</td>";
+        }
+        h << "</tr>\n";
+      }
+    h << "</table>\n";
+  }
   h << "<p class=\"note\">Reference ranges (ALGORITHMS §6): frictionless random close packing of log-normal "
        "spheres with this width ≈ 0.655 (Desmond–Weeks), monodisperse 0.64; poured frictional spheres 0.57–0.62; "
        "spheroids with aspect ratio 1.5–2 pack denser than spheres (Donev et al. 2004; Zhou et al. 2011). Force "

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace grainpack {
 
@@ -21,7 +22,26 @@ FabricTensor finish(const Eigen::Matrix3d& sum, std::size_t count) {
   f.major_axis_tilt = std::acos(std::min(1.0, std::abs(f.eigenvectors.col(2).z())));
   return f;
 }
+
+/// CDF of chi^2 with 5 degrees of freedom (closed form for odd degrees):
+/// P(5/2, x/2) = erf(sqrt(x/2)) - sqrt(2x/pi) exp(-x/2) (1 + x/3).
+double chi_square_5_cdf(double x) {
+  if (x <= 0.0) return 0.0;
+  return std::erf(std::sqrt(0.5 * x)) - std::sqrt(2.0 * x / M_PI) * std::exp(-0.5 * x) * (1.0 + x / 3.0);
+}
 }  // namespace
+
+double isotropic_anisotropy_quantile(std::size_t count, double p) {
+  if (count < 1) throw std::invalid_argument("isotropic_anisotropy_quantile: count must be >= 1");
+  if (!(p > 0.0 && p < 1.0)) throw std::invalid_argument("isotropic_anisotropy_quantile: p must be in (0, 1)");
+  // Bisection on the monotone CDF: chi^2_5 exceeds 200 with probability ~1e-40.
+  double lo = 0.0, hi = 200.0;
+  for (int it = 0; it < 200 && hi - lo > 1e-13 * hi; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (chi_square_5_cdf(mid) < p ? lo : hi) = mid;
+  }
+  return 7.5 * std::sqrt(0.5 * (lo + hi) / (5.0 * double(count)));
+}
 
 FabricTensor fabric_from_vectors(const std::vector<Eigen::Vector3d>& vectors) {
   Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();

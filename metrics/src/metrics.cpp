@@ -285,6 +285,12 @@ nlohmann::json to_json(const PackingMetrics& m, const Packing& packing) {
   fab["orientation"] = matrix_json(m.orientation_fabric.tensor);
   fab["anisotropy"] = m.contact_fabric.anisotropy;
   fab["orientation_anisotropy"] = m.orientation_fabric.anisotropy;
+  // The 99 % quantile of a for as many independent isotropic vectors (fabric.hpp): an isotropic
+  // packing's a should stay below it (docs/metrics.md "Fabric noise").
+  if (m.contact_fabric.count > 0)
+    fab["anisotropy_noise_p99"] = isotropic_anisotropy_quantile(m.contact_fabric.count, 0.99);
+  if (m.orientation_fabric.count > 0)
+    fab["orientation_anisotropy_noise_p99"] = isotropic_anisotropy_quantile(m.orientation_fabric.count, 0.99);
   fab["contact_normal_detail"] = fabric_json(m.contact_fabric);
   fab["orientation_detail"] = fabric_json(m.orientation_fabric);
   j["fabric"] = fab;

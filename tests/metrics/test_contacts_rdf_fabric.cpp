@@ -9,6 +9,8 @@
 
 #include <cmath>
 #include <random>
+#include <stdexcept>
+#include <vector>
 
 using namespace grainpack;
 using test::Lattice;
@@ -138,6 +140,39 @@ TEST(Fabric, IsotropicNormalsTraceOneAnisotropyShrinksAsInverseSqrtN) {
     // of 40 has relative sd 0.10; 35 % is 3.5 sigma.
     EXPECT_NEAR(mean_na2, 56.25, 0.35 * 56.25) << "N = " << n;
   }
+}
+
+TEST(Fabric, IsotropicNoiseQuantileMatchesChiSquareAndRandomSets) {
+  // Closed form: a_p = 7.5 sqrt(q_p / (5 N)) with the chi^2_5 quantiles q_0.5 = 4.35146,
+  // q_0.95 = 11.0705, q_0.99 = 15.0863 (standard tables, 6 significant digits: the tolerance is
+  // half a unit of the last digit).
+  const auto q = [](std::size_t n, double p) {
+    const double a = isotropic_anisotropy_quantile(n, p);
+    return 5.0 * double(n) * (a / 7.5) * (a / 7.5);
+  };
+  EXPECT_NEAR(q(1, 0.5), 4.35146, 5e-6);
+  EXPECT_NEAR(q(1, 0.95), 11.0705, 5e-5);
+  EXPECT_NEAR(q(100, 0.99), 15.0863, 5e-5);
+  EXPECT_THROW((void)isotropic_anisotropy_quantile(0, 0.5), std::invalid_argument);
+  EXPECT_THROW((void)isotropic_anisotropy_quantile(10, 1.0), std::invalid_argument);
+  // Random sets of 1000 isotropic vectors: the fraction above the 0.9 quantile is binomial
+  // (n = 1000 sets, p = 0.1, sd 0.0095): 0.1 +- 0.035 is 3.7 sd; the median splits them evenly
+  // (sd 0.016; +- 0.06 is 3.8 sd). The asymptotic chi^2 law is what is tested at finite N.
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  const std::size_t n = 1000;
+  const int sets = 1000;
+  const double q90 = isotropic_anisotropy_quantile(n, 0.9), q50 = isotropic_anisotropy_quantile(n, 0.5);
+  int above90 = 0, above50 = 0;
+  std::vector<Eigen::Vector3d> v(n);
+  for (int s = 0; s < sets; ++s) {
+    for (auto& x : v) x = Eigen::Vector3d(nd(rng), nd(rng), nd(rng));
+    const double a = fabric_from_vectors(v).anisotropy;
+    above90 += a > q90 ? 1 : 0;
+    above50 += a > q50 ? 1 : 0;
+  }
+  EXPECT_NEAR(above90 / double(sets), 0.1, 0.035);
+  EXPECT_NEAR(above50 / double(sets), 0.5, 0.06);
 }
 
 TEST(Fabric, UniaxialAndLatticeFabrics) {

@@ -43,6 +43,17 @@ FabricTensor contact_normal_fabric(const ContactNetwork& network, double toleran
 /// packing of spheres (tensor then I/3 by convention, anisotropy 0).
 FabricTensor orientation_fabric(const Packing& packing, const std::vector<bool>* mask = nullptr);
 
+/// Finite-sample noise of the anisotropy scalar a of an isotropic set: the p-quantile of a for
+/// `count` independent uniform unit vectors (or axes). The deviator F' lives in the 5-dimensional
+/// space of traceless symmetric matrices, on which the isotropic covariance is a multiple of the
+/// identity, so N a^2 / 56.25 -> chi^2_5 / 5 as N grows (E[N a^2] = 56.25 exactly for every N):
+///     a_p = 7.5 sqrt(q_p / (5 N)),  q_p the p-quantile of chi^2_5,
+/// e.g. a_0.5 = 6.91/sqrt(N), a_0.99 = 13.03/sqrt(N); the mean of a is 7.14/sqrt(N). This is the
+/// bound to hold an isotropic packing's a against, with N the number of contacts (N_c) for the
+/// contact fabric and of particles for the orientation fabric (docs/metrics.md measures how well
+/// MC packings follow it). Preconditions: count >= 1, 0 < p < 1 (else std::invalid_argument).
+double isotropic_anisotropy_quantile(std::size_t count, double p);
+
 /// The world-frame major axis of a posed shape (unit), or zero for a sphere.
 Eigen::Vector3d major_axis(const PolyEllipsoid& shape, const Pose& pose);
 
