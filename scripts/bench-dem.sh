@@ -2,8 +2,8 @@
 # DEM benchmarks (issue 5) side by side with LIGGGHTS, results written to docs/dem.md.
 #
 #   scripts/bench-dem.sh [quick|medium|full]
-#     quick (default): peer scene N = 1000 (1 thread; 1 thread frictionless), shape costs, safety factors
-#     medium:          also N = 5000 (1 and 2 threads, frictionless)
+#     quick (default): peer scene N = 1000 (1 thread; 1 thread frictionless), shape costs (300), safety factors
+#     medium:          also N = 5000 (1 and 2 threads, frictionless), shape costs at 1000 particles
 #     full:            also N = 20000 (1 and 2 threads, frictionless)
 #   SKIP_RUN=1 only regenerates docs/dem.md from the outputs of the last run; NO_BUILD=1 uses the
 #   bench binary as built.
@@ -59,6 +59,13 @@ for n in $sizes; do
 done
 "$build/bench/bench_dem_deposition" --benchmark_filter='BM_ShapeCost|BM_SafetyFactor' \
   --benchmark_format=json --benchmark_out="$out/other.json" >/dev/null
+# The shape costs again at 1000 particles (medium and full): a larger bed, more contacts per
+# particle by the end of the 2 s.
+rm -f "$out/shape_N1000.json"
+if [ "$mode" != quick ]; then
+  DEM_SHAPE_COUNT=1000 "$build/bench/bench_dem_deposition" --benchmark_filter='BM_ShapeCost' \
+    --benchmark_format=json --benchmark_out="$out/shape_N1000.json" >/dev/null
+fi
 fi
 
 python3 - "$out" "$runs/init" "$peers" "$root/docs/dem.md" "$mode" <<'PY'
@@ -147,17 +154,24 @@ for (n, t), w in sorted(wall1.items()):
     if t == 2 and (n, 1) in wall1 and w:
         L.append("| %d | %.1f | %.1f | %.2f |" % (n, wall1[(n, 1)], w, wall1[(n, 1)] / w))
 L.append("")
-L.append("## Cost per shape (%s particles of the spec sizes, the first 2 s of a deposition, E = 1e7 Pa)\n" % os.environ.get("DEM_SHAPE_COUNT", "300"))
-L.append("| shape | particle-steps/s wall | particle-steps/CPU-s | relative cost vs sphere (CPU) | steps | dt s | contacts at end | narrow-phase queries |")
-L.append("|---|---|---|---|---|---|---|---|")
-sph = None
-for b in other["benchmarks"]:
-    if not b["name"].startswith("BM_ShapeCost"): continue
-    r = b["particle_steps_per_s"]
-    c = b.get("particle_steps_per_cpu_s", r)
-    if sph is None: sph = c
-    L.append("| %s | %.3g | %.3g | %.2f | %d | %.3g | %d | %d |" % (b.get("label", "?"), r, c, sph / c, b["steps"], b["dt"], b["contacts"], b["narrow_queries"]))
-L.append("")
+def shape_table(bench, count):
+    L.append("## Cost per shape (%s particles of the spec sizes, the first 2 s of a deposition, E = 1e7 Pa)\n" % count)
+    L.append("Non-spherical pairs whose bounding spheres overlap are first tested for separation along their "
+             "previous contact normal (exact separating plane); only the rest reach the narrow-phase solver "
+             "(the queries column).\n")
+    L.append("| shape | particle-steps/s wall | particle-steps/CPU-s | relative cost vs sphere (CPU) | steps | dt s | contacts at end | narrow-phase queries |")
+    L.append("|---|---|---|---|---|---|---|---|")
+    sph = None
+    for b in bench["benchmarks"]:
+        if not b["name"].startswith("BM_ShapeCost"): continue
+        r = b["particle_steps_per_s"]
+        c = b.get("particle_steps_per_cpu_s", r)
+        if sph is None: sph = c
+        L.append("| %s | %.3g | %.3g | %.2f | %d | %.3g | %d | %d |" % (b.get("label", "?"), r, c, sph / c, b["steps"], b["dt"], b["contacts"], b["narrow_queries"]))
+    L.append("")
+shape_table(other, os.environ.get("DEM_SHAPE_COUNT", "300"))
+if os.path.exists(os.path.join(out, "shape_N1000.json")):
+    shape_table(load(os.path.join(out, "shape_N1000.json")), 1000)
 L.append("## What accuracy costs: time-step safety factor (dt = f T_R)\n")
 L.append("The full accuracy study (safety factor and contact-solver tolerance vs restitution, energy, phi, Z and "
          "cost) is in [dem-accuracy.md](dem-accuracy.md); the short table below is kept as a quick check.\n")

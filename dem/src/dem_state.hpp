@@ -22,6 +22,10 @@ struct DemState {
   bool all_spheres = true;
   bool contacts_enabled = true;
   int threads = 1;
+  /// Narrow phase of non-spherical pairs: reject separated pairs along the previous normal (or the
+  /// centre line) before calling the solver (stepper.cpp, separated_along). Exact; off only to
+  /// cross-check the rejection against the full solve (DemSystem::set_separation_prefilter).
+  bool separation_prefilter = true;
 
   // --- constant per particle ------------------------------------------------------------------
   std::vector<std::int64_t> ids;

@@ -27,13 +27,8 @@ constexpr std::uint64_t kEnergyCheckInterval = 100;
 constexpr std::uint64_t kReorderEveryBuilds = 8;
 
 ContactConstants constants(const Material& m, double friction, double rolling) {
-  ContactConstants c;
-  c.effective_young = m.effective_young();
-  c.effective_shear = m.effective_shear();
-  c.damping = damping_prefactor(m.restitution);
-  c.friction = friction;
-  c.rolling_friction = rolling;
-  return c;
+  return make_contact_constants(m.effective_young(), m.effective_shear(), damping_prefactor(m.restitution), friction,
+                                rolling);
 }
 
 }  // namespace
@@ -133,6 +128,7 @@ DemSystem::DemSystem(const Packing& initial, const DemScene& scene, const DemBou
   s.need_build = true;
 
   s.walls = int(s.boundary.planes.size()) + (s.boundary.cylinder ? 1 : 0);
+  if (s.walls > 255) throw std::invalid_argument("dem: at most 255 walls (planes + cylinder) are supported");
   s.wall_shear.assign(n * std::size_t(std::max(s.walls, 0)), Vec3::Zero());
 
   s.tf.resize(std::size_t(s.threads));
@@ -389,5 +385,7 @@ const ContactCounters& DemSystem::contact_counters() const {
 }
 
 std::string DemSystem::composition() const { return stepper_->name(); }
+
+void DemSystem::set_separation_prefilter(bool on) { state_->separation_prefilter = on; }
 
 }  // namespace grainpack

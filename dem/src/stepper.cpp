@@ -105,6 +105,95 @@ inline void free_rotation(Quat& q, const Vec3& L_world, const Vec3& inertia, dou
 /// arrays (pairs: contacts vs mere candidates; particles: the wall layers sit at the ends).
 constexpr std::size_t kPairChunk = 2048;
 constexpr std::size_t kParticleChunk = 512;
+/// Candidate pairs per chunk of the parallel history merge of a rebuild.
+constexpr std::size_t kMergeChunk = 4096;
+
+/// The flat arrays of a DemState as restrict pointers, gathered once per pass: with the vectors'
+/// own operator[] GCC reloads each data pointer from DemState after every store (it cannot rule
+/// out aliasing), and a dozen raw pointers declared per loop were the previous way round that.
+/// Empty arrays (history without friction, normals for spheres, ...) give null pointers that the
+/// compositions that do not need them never touch.
+struct View {
+  // per particle, dynamic
+  Vec3* __restrict x;
+  Vec3* __restrict v;
+  Vec3* __restrict w;
+  Vec3* __restrict L;
+  Quat* __restrict q;
+  Pose* __restrict pose;  ///< shape-frame pose (non-spheres)
+  Vec3* __restrict f;
+  Vec3* __restrict tq;
+  // per particle, constant
+  const double* __restrict mass;
+  const double* __restrict inv_mass;
+  const double* __restrict radius;
+  const double* __restrict radius_limit;
+  const Vec3* __restrict inertia;
+  const double* __restrict inv_inertia;  ///< spheres with rotation only (else null)
+  const Vec3* __restrict c_body;
+  const Quat* __restrict q_pb;
+  const Vec3* __restrict x0;  ///< centroid at the last neighbour-list build
+  const PolyEllipsoid* __restrict shapes;
+  // per candidate pair
+  const std::uint32_t* __restrict pi;
+  const std::uint32_t* __restrict pj;
+  const Vec3* __restrict pshift;
+  Vec3* __restrict shear;
+  Vec3* __restrict prev_normal;
+  // per particle and wall
+  Vec3* __restrict wall_shear;
+};
+
+View make_view(DemState& s, const double* inv_inertia) {
+  return View{s.x.data(),          s.v.data(),         s.w.data(),           s.L.data(),        s.q.data(),
+              s.shape_pose.data(), s.f.data(),         s.tq.data(),          s.mass.data(),     s.inv_mass.data(),
+              s.radius.data(),     s.radius_limit.data(), s.inertia.data(),  inv_inertia,       s.c_body.data(),
+              s.q_pb.data(),       s.x_at_build.data(), s.shapes.data(),     s.pi.data(),       s.pj.data(),
+              s.pshift.data(),     s.shear.data(),     s.prev_normal.data(), s.wall_shear.data()};
+}
+
+/// Support value h(m) = sqrt(sum_k a_k^2 m_k^2) of `shape` in body direction m (any length), the
+/// semi-axes a_k of m's octant (PolyEllipsoid::support_value, inlined: it sits in the cheap
+/// rejection below, ahead of every narrow-phase query).
+inline double support_value(const PolyEllipsoid& shape, const Vec3& m) {
+  const SemiAxes& ax = shape.semi_axes();
+  const double a0 = m[0] >= 0.0 ? ax[0] : ax[1];
+  const double a1 = m[1] >= 0.0 ? ax[2] : ax[3];
+  const double a2 = m[2] >= 0.0 ? ax[4] : ax[5];
+  return std::sqrt(a0 * a0 * m[0] * m[0] + a1 * a1 * m[1] * m[1] + a2 * a2 * m[2] * m[2]);
+}
+
+/// Support point s(m) in the body frame and h(m), for a unit body direction m.
+inline Vec3 support_point(const PolyEllipsoid& shape, const Vec3& m, double& h) {
+  const SemiAxes& ax = shape.semi_axes();
+  const double a0 = m[0] >= 0.0 ? ax[0] : ax[1];
+  const double a1 = m[1] >= 0.0 ? ax[2] : ax[3];
+  const double a2 = m[2] >= 0.0 ? ax[4] : ax[5];
+  const Vec3 p(a0 * a0 * m[0], a1 * a1 * m[1], a2 * a2 * m[2]);
+  h = std::sqrt(p.dot(m));
+  return p / h;
+}
+
+/// Exact rejection of a separated pair: for any direction n (world, from A to B, any length)
+/// P <= h_A(n) + h_B(-n) - n . (c_B - c_A) (P is the minimum of that over unit n; contact.hpp), so a
+/// negative value proves separation: the planes normal to n through the two support points
+/// separate the bodies (the MC packer's test). Along the pair's previous minimiser (the stored
+/// warm-start normal) it is the previous signed distance moved by one step, so a pair that was
+/// apart and still is costs two rotations and two square roots instead of a Newton solve.
+/// `margin` (m, > 0): only values below -margin reject, so that round-off never discards a
+/// touching pair; the solver decides those.
+inline bool separated_along(const PolyEllipsoid& a, const Pose& pa, const PolyEllipsoid& b, const Pose& pb,
+                            const Vec3& n, double margin) {
+  const Vec3 na = pa.orientation.conjugate() * n;
+  const Vec3 nb = pb.orientation.conjugate() * n;
+  const double f = support_value(a, na) + support_value(b, -nb) - n.dot(pb.position - pa.position);
+  return f < -margin;
+}
+
+/// Rejection margin relative to the pair's size: 1e-9 of the summed bounding radii is ~1e7 times
+/// the round-off of the support values and far below any overlap the law resolves (the settled
+/// overlaps are ~1e-3 of a radius).
+constexpr double kRejectMargin = 1e-9;
 
 template <class S, bool kSpheres>
 class Stepper final : public DemStepper, public PermutationListener {
@@ -178,42 +267,27 @@ class Stepper final : public DemStepper, public PermutationListener {
 
  private:
   // --- integration ------------------------------------------------------------------------------
-  // The arrays are read through raw pointers: with the vectors' own operator[] GCC reloads each
-  // data pointer from DemState after every store (it cannot rule out aliasing).
   void kick_drift(DemState& s) {
     const double dt = s.dt, h = 0.5 * dt;
     const std::size_t n = s.n;
     double max_disp2 = 0.0;
-    Vec3* __restrict x = s.x.data();
-    Vec3* __restrict v = s.v.data();
-    Vec3* __restrict w = s.w.data();
-    Vec3* __restrict L = s.L.data();
-    Quat* __restrict q = s.q.data();
-    Pose* __restrict pose = s.shape_pose.data();
-    const Vec3* __restrict f = s.f.data();
-    const Vec3* __restrict tq = s.tq.data();
-    const double* __restrict inv_mass = s.inv_mass.data();
-    const Vec3* __restrict inertia = s.inertia.data();
-    const Vec3* __restrict x0 = s.x_at_build.data();
-    const double* __restrict inv_inertia = sphere_inverse_inertia(s);
-    const Vec3* __restrict c_body = s.c_body.data();
-    const Quat* __restrict q_pb = s.q_pb.data();
+    const View a = make_view(s, sphere_inverse_inertia(s));
 #pragma omp parallel for num_threads(s.threads) schedule(static) reduction(max : max_disp2)
     for (std::size_t i = 0; i < n; ++i) {
-      v[i] += (h * inv_mass[i]) * f[i];
-      x[i] += dt * v[i];
+      a.v[i] += (h * a.inv_mass[i]) * a.f[i];
+      a.x[i] += dt * a.v[i];
       if constexpr (kRotation) {
         if constexpr (kSpheres) {
-          w[i] += (h * inv_inertia[i]) * tq[i];
-          rotate_by(q[i], w[i], dt);
+          a.w[i] += (h * a.inv_inertia[i]) * a.tq[i];
+          rotate_by(a.q[i], a.w[i], dt);
         } else {
-          L[i] += h * tq[i];
-          free_rotation(q[i], L[i], inertia[i], dt, w[i]);
-          const Quat qs = q[i] * q_pb[i].conjugate();
-          pose[i] = Pose(x[i] - qs * c_body[i], qs);
+          a.L[i] += h * a.tq[i];
+          free_rotation(a.q[i], a.L[i], a.inertia[i], dt, a.w[i]);
+          const Quat qs = a.q[i] * a.q_pb[i].conjugate();
+          a.pose[i] = Pose(a.x[i] - qs * a.c_body[i], qs);
         }
       }
-      const double d2 = (x[i] - x0[i]).squaredNorm();
+      const double d2 = (a.x[i] - a.x0[i]).squaredNorm();
       if (d2 > max_disp2) max_disp2 = d2;
     }
     if (max_disp2 > s.margin * s.margin) s.need_build = true;
@@ -223,29 +297,20 @@ class Stepper final : public DemStepper, public PermutationListener {
     const double h = 0.5 * s.dt;
     const std::size_t n = s.n;
     bool finite = true;
-    const Vec3* __restrict x = s.x.data();
-    Vec3* __restrict v = s.v.data();
-    Vec3* __restrict w = s.w.data();
-    Vec3* __restrict L = s.L.data();
-    const Quat* __restrict q = s.q.data();
-    const Vec3* __restrict f = s.f.data();
-    const Vec3* __restrict tq = s.tq.data();
-    const double* __restrict inv_mass = s.inv_mass.data();
-    const Vec3* __restrict inertia = s.inertia.data();
-    const double* __restrict inv_inertia = sphere_inverse_inertia(s);
+    const View a = make_view(s, sphere_inverse_inertia(s));
 #pragma omp parallel for num_threads(s.threads) schedule(static) reduction(&& : finite)
     for (std::size_t i = 0; i < n; ++i) {
-      v[i] += (h * inv_mass[i]) * f[i];
+      a.v[i] += (h * a.inv_mass[i]) * a.f[i];
       if constexpr (kRotation) {
         if constexpr (kSpheres) {
-          w[i] += (h * inv_inertia[i]) * tq[i];
+          a.w[i] += (h * a.inv_inertia[i]) * a.tq[i];
         } else {
-          L[i] += h * tq[i];
-          w[i] = q[i] * (q[i].conjugate() * L[i]).cwiseQuotient(inertia[i]);
+          a.L[i] += h * a.tq[i];
+          a.w[i] = a.q[i] * (a.q[i].conjugate() * a.L[i]).cwiseQuotient(a.inertia[i]);
         }
       }
       // Summed rather than branched on: NaN or infinity anywhere makes the sum non-finite.
-      const double probe = x[i].sum() + v[i].sum();
+      const double probe = a.x[i].sum() + a.v[i].sum();
       finite = finite && std::isfinite(probe);
     }
     if (!finite) report_non_finite(s);
@@ -291,30 +356,56 @@ class Stepper final : public DemStepper, public PermutationListener {
     auto key = [](const CandidatePair& p) { return (std::uint64_t(p.i) << 32) | p.j; };
     if (!std::is_sorted(c.begin(), c.end(), [&](const auto& a, const auto& b) { return key(a) < key(b); }))
       std::sort(c.begin(), c.end(), [&](const auto& a, const auto& b) { return key(a) < key(b); });
-    // Carry the history of pairs that stay candidates (both lists sorted by (i, j)).
+    // Carry the history of pairs that stay candidates (both lists sorted by (i, j)): a sorted
+    // merge, in chunks that find their start in the old list by binary search, so that the
+    // threads share it (it was the largest serial part of a rebuild). Each new pair's fields
+    // depend only on the two lists, so the result does not depend on the thread count. The
+    // buffers are members, reused from rebuild to rebuild (no page faults of fresh allocations).
     const std::size_t m = c.size();
-    std::vector<std::uint32_t> ni(m), nj(m);
-    std::vector<Vec3> nshift(s.periodic ? m : 0);
-    std::vector<Vec3> nshear(S::friction ? m : 0, Vec3::Zero());
-    std::vector<Vec3> nnormal(kSpheres ? 0 : m, Vec3::Zero());
-    std::size_t o = 0;
     const std::size_t old = s.pi.size();
-    for (std::size_t p = 0; p < m; ++p) {
-      ni[p] = c[p].i;
-      nj[p] = c[p].j;
-      if (s.periodic) nshift[p] = c[p].shift;
-      const std::uint64_t k = key(c[p]);
-      while (o < old && ((std::uint64_t(s.pi[o]) << 32) | s.pj[o]) < k) ++o;
-      if (o < old && ((std::uint64_t(s.pi[o]) << 32) | s.pj[o]) == k) {
-        if constexpr (S::friction) nshear[p] = s.shear[o];
-        if constexpr (!kSpheres) nnormal[p] = s.prev_normal[o];
+    ni_.resize(m);
+    nj_.resize(m);
+    nshift_.resize(s.periodic ? m : 0);
+    nshear_.resize(S::friction ? m : 0);
+    nnormal_.resize(kSpheres ? 0 : m);
+    const std::uint32_t* __restrict opi = s.pi.data();
+    const std::uint32_t* __restrict opj = s.pj.data();
+    const Vec3* __restrict oshear = s.shear.data();
+    const Vec3* __restrict onormal = s.prev_normal.data();
+    const CandidatePair* __restrict cp = c.data();
+    std::uint32_t* __restrict pi = ni_.data();
+    std::uint32_t* __restrict pj = nj_.data();
+    Vec3* __restrict shift = nshift_.data();
+    Vec3* __restrict shear = nshear_.data();
+    Vec3* __restrict normal = nnormal_.data();
+    const bool periodic = s.periodic;
+    const auto old_key = [&](std::size_t o) { return (std::uint64_t(opi[o]) << 32) | opj[o]; };
+    const std::ptrdiff_t chunks = std::ptrdiff_t((m + kMergeChunk - 1) / kMergeChunk);
+#pragma omp parallel for num_threads(s.threads) schedule(static)
+    for (std::ptrdiff_t chunk = 0; chunk < chunks; ++chunk) {
+      const std::size_t begin = std::size_t(chunk) * kMergeChunk, end = std::min(m, begin + kMergeChunk);
+      std::size_t o = 0, hi = old;  // first old pair with key >= key(c[begin])
+      const std::uint64_t k0 = key(cp[begin]);
+      while (o < hi) {
+        const std::size_t mid = (o + hi) / 2;
+        if (old_key(mid) < k0) o = mid + 1; else hi = mid;
+      }
+      for (std::size_t p = begin; p < end; ++p) {
+        pi[p] = cp[p].i;
+        pj[p] = cp[p].j;
+        if (periodic) shift[p] = cp[p].shift;
+        const std::uint64_t k = key(cp[p]);
+        while (o < old && old_key(o) < k) ++o;
+        const bool kept = o < old && old_key(o) == k;
+        if constexpr (S::friction) shear[p] = kept ? oshear[o] : Vec3::Zero();
+        if constexpr (!kSpheres) normal[p] = kept ? onormal[o] : Vec3::Zero();
       }
     }
-    s.pi.swap(ni);
-    s.pj.swap(nj);
-    s.pshift.swap(nshift);
-    s.shear.swap(nshear);
-    s.prev_normal.swap(nnormal);
+    s.pi.swap(ni_);
+    s.pj.swap(nj_);
+    s.pshift.swap(nshift_);
+    s.shear.swap(nshear_);
+    s.prev_normal.swap(nnormal_);
     walls_stale_ = true;
   }
 
@@ -331,30 +422,39 @@ class Stepper final : public DemStepper, public PermutationListener {
     const std::size_t n = s.n;
     const std::size_t nplanes = s.boundary.planes.size();
     const std::size_t nw = std::size_t(s.walls);
-    wall_begin_.assign(n + 1, 0);
-    wall_list_.clear();
+    // Fixed slots (at most `walls` per particle), so that particles are independent and the
+    // threads share the pass.
+    wall_count_.resize(n);
+    wall_slots_.resize(n * nw);
+    const Vec3* __restrict x0 = s.x_at_build.data();
+    const double* __restrict radius = s.radius.data();
+    const Plane* planes = s.boundary.planes.data();
+    const CylinderWall* cyl = s.boundary.cylinder ? &*s.boundary.cylinder : nullptr;
+    Vec3* __restrict wall_shear = s.wall_shear.data();
+    std::uint8_t* __restrict count = wall_count_.data();
+    std::uint8_t* __restrict slots = wall_slots_.data();
+    const double margin = s.margin;
+#pragma omp parallel for num_threads(s.threads) schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
-      wall_begin_[i] = std::uint32_t(wall_list_.size());
-      const Vec3& xi = s.x_at_build[i];
-      const double reach = s.radius[i] + 2.0 * s.margin;
+      const Vec3& xi = x0[i];
+      const double reach = radius[i] + 2.0 * margin;
+      std::uint8_t c = 0;
       for (std::size_t w = 0; w < nw; ++w) {
         double gap;
         if (w < nplanes) {
-          const Plane& pl = s.boundary.planes[w];
-          gap = pl.normal.dot(xi) - pl.offset;
+          gap = planes[w].normal.dot(xi) - planes[w].offset;
         } else {
-          const CylinderWall& cw = *s.boundary.cylinder;
-          gap = cw.radius - std::hypot(xi.x() - cw.centre_x, xi.y() - cw.centre_y);
+          gap = cyl->radius - std::hypot(xi.x() - cyl->centre_x, xi.y() - cyl->centre_y);
         }
         if (gap < reach) {
-          wall_list_.push_back(std::uint32_t(w));
+          slots[i * nw + c++] = std::uint8_t(w);
         } else if constexpr (S::friction) {
-          Vec3& hist = s.wall_shear[i * nw + w];
+          Vec3& hist = wall_shear[i * nw + w];
           if (hist.x() != 0.0 || hist.y() != 0.0 || hist.z() != 0.0) hist.setZero();
         }
       }
+      count[i] = c;
     }
-    wall_begin_[n] = std::uint32_t(wall_list_.size());
   }
 
   // --- forces ---------------------------------------------------------------------------------------
@@ -367,21 +467,24 @@ class Stepper final : public DemStepper, public PermutationListener {
 
   /// Pair contact p, accumulating into f/tq (this thread's buffers).
   template <bool kMeasure, bool kDry>
-  static inline void pair_contact(DemState& s, std::size_t p, double dt, Vec3* f, Vec3* tq, DissipationTally& tally,
-                                  ContactCounters& counters, std::vector<ContactRecord>* records) {
-    const std::uint32_t i = s.pi[p], j = s.pj[p];
-    Vec3 xj = s.x[j];
-    if (s.periodic) xj += s.pshift[p];
-    const Vec3 d = xj - s.x[i];
-    const double rs = s.radius[i] + s.radius[j];
+  static inline void pair_contact(const DemState& s, const View& a, std::size_t p, double dt, Vec3* f, Vec3* tq,
+                                  DissipationTally& tally, ContactCounters& counters,
+                                  std::vector<ContactRecord>* records) {
+    const std::uint32_t i = a.pi[p], j = a.pj[p];
+    Vec3 xj = a.x[j];
+    if (s.periodic) xj += a.pshift[p];
+    const Vec3 d = xj - a.x[i];
+    const double rs = a.radius[i] + a.radius[j];
     const double d2 = d.squaredNorm();
-    if (d2 >= rs * rs) {
-      // Most candidates are apart and their spring already zero: test before storing, so that
-      // their cache lines stay clean.
-      if constexpr (S::friction && !kDry)
-        if (s.shear[p].x() != 0.0 || s.shear[p].y() != 0.0 || s.shear[p].z() != 0.0) s.shear[p].setZero();
-      return;
-    }
+    // Most candidates are apart and their spring already zero: test before storing, so that
+    // their cache lines stay clean.
+    const auto apart = [&] {
+      if constexpr (S::friction && !kDry) {
+        Vec3& h = a.shear[p];
+        if (h.x() != 0.0 || h.y() != 0.0 || h.z() != 0.0) h.setZero();
+      }
+    };
+    if (d2 >= rs * rs) return apart();
     ContactKinematics k;
     Vec3 arm_i, arm_j;
     Vec3 point;
@@ -389,42 +492,57 @@ class Stepper final : public DemStepper, public PermutationListener {
       const double dist = std::sqrt(d2);
       k.normal = dist > 0.0 ? Vec3(d / dist) : Vec3::UnitZ();
       k.overlap = rs - dist;
-      k.effective_radius = s.radius[i] * s.radius[j] / rs;
-      arm_i = (s.radius[i] - 0.5 * k.overlap) * k.normal;
-      arm_j = -(s.radius[j] - 0.5 * k.overlap) * k.normal;
-      if constexpr (kDry) point = s.x[i] + arm_i;
+      k.effective_radius = a.radius[i] * a.radius[j] / rs;
+      arm_i = (a.radius[i] - 0.5 * k.overlap) * k.normal;
+      arm_j = -(a.radius[j] - 0.5 * k.overlap) * k.normal;
+      if constexpr (kDry) point = a.x[i] + arm_i;
     } else {
+      const PolyEllipsoid& shape_i = a.shapes[i];
+      const PolyEllipsoid& shape_j = a.shapes[j];
+      const Pose& pose_i = a.pose[i];
+      Pose pose_j = a.pose[j];
+      if (s.periodic) pose_j.position += a.pshift[p];
+      const Vec3 warm = a.prev_normal[p];
+      const bool have_warm = warm.squaredNorm() > 0.5;
+      if (s.separation_prefilter) {
+        // The previous minimiser, or for a new candidate the line between the geometric centres.
+        const Vec3 trial = have_warm ? warm : Vec3(pose_j.position - pose_i.position);
+        if (separated_along(shape_i, pose_i, shape_j, pose_j, trial, kRejectMargin * rs)) return apart();
+      }
       ContactOptions opt;
       opt.relative_tolerance = s.scene.accuracy.contact_tolerance;
-      opt.compute_curvatures = true;
-      Vec3 warm = s.prev_normal[p];
-      if (warm.squaredNorm() > 0.5) opt.initial_normal = &warm;
-      Pose pj_pose = s.shape_pose[j];
-      if (s.periodic) pj_pose.position += s.pshift[p];
-      const ContactResult r = contact_analytic(s.shapes[i], s.shape_pose[i], s.shapes[j], pj_pose, opt, &counters);
-      if constexpr (!kDry) s.prev_normal[p] = r.normal;
+      // The law needs only the mean curvature, and only for an overlap: computed below in closed
+      // form from the normal (support_mean_curvature) instead of the solver's two eigen-solves.
+      opt.compute_curvatures = false;
+      if (have_warm) opt.initial_normal = &warm;
+      const ContactResult r = contact_analytic(shape_i, pose_i, shape_j, pose_j, opt, &counters);
+      if constexpr (!kDry) a.prev_normal[p] = r.normal;
       if (!r.overlap || !(r.penetration > 0.0)) {
-        if constexpr (S::friction && !kDry) s.shear[p].setZero();
+        if constexpr (S::friction && !kDry) a.shear[p].setZero();
         return;
       }
       k.normal = r.normal;
       k.overlap = r.penetration;
-      // Mean-curvature radius 1/H at each witness point (ALGORITHMS §4.3), clamped for flat regions.
-      const double ra = std::min(1.0 / std::max(r.curvature_a.mean(), 1e-300), s.radius_limit[i]);
-      const double rb = std::min(1.0 / std::max(r.curvature_b.mean(), 1e-300), s.radius_limit[j]);
+      // Mean-curvature radius 1/H at each witness point (ALGORITHMS §4.3), clamped for flat
+      // regions: A's witness is its support point along n, B's along -n.
+      const double ha = support_mean_curvature(shape_i, pose_i.orientation.conjugate() * r.normal);
+      const double hb = support_mean_curvature(shape_j, -(pose_j.orientation.conjugate() * r.normal));
+      const double ra = std::min(1.0 / std::max(ha, 1e-300), a.radius_limit[i]);
+      const double rb = std::min(1.0 / std::max(hb, 1e-300), a.radius_limit[j]);
       k.effective_radius = ra * rb / (ra + rb);
       point = r.contact_point;
-      arm_i = point - s.x[i];
+      arm_i = point - a.x[i];
       arm_j = point - xj;
     }
-    k.effective_mass = s.mass[i] * s.mass[j] / (s.mass[i] + s.mass[j]);
-    k.v_rel = s.v[j] - s.v[i];
-    if constexpr (kRotation) k.v_rel += s.w[j].cross(arm_j) - s.w[i].cross(arm_i);
-    if constexpr (S::rolling) k.w_rel = s.w[j] - s.w[i];
+    k.inverse_effective_mass = a.inv_mass[i] + a.inv_mass[j];
+    k.effective_mass = 1.0 / k.inverse_effective_mass;
+    k.v_rel = a.v[j] - a.v[i];
+    if constexpr (kRotation) k.v_rel += a.w[j].cross(arm_j) - a.w[i].cross(arm_i);
+    if constexpr (S::rolling) k.w_rel = a.w[j] - a.w[i];
     Vec3 sh = Vec3::Zero();
-    if constexpr (S::friction) sh = s.shear[p];
+    if constexpr (S::friction) sh = a.shear[p];
     const ContactLawForce cf = evaluate_contact<S, kMeasure>(k, s.pp, sh, dt, tally);
-    if constexpr (S::friction && !kDry) s.shear[p] = sh;
+    if constexpr (S::friction && !kDry) a.shear[p] = sh;
     if constexpr (kDry) {
       if (records) {
         records->push_back(ContactRecord{s.ids[i], s.ids[j], -1, point, k.normal, k.overlap, cf.normal_force,
@@ -445,12 +563,15 @@ class Stepper final : public DemStepper, public PermutationListener {
   }
 
   /// Wall contact of particle i with wall w (plane index, or planes.size() for the cylinder).
+  /// Precondition: plane.normal is unit (make_dem_boundary's planes and the cylinder's tangent
+  /// plane are).
   template <bool kMeasure, bool kDry>
-  static inline void wall_contact(DemState& s, std::size_t i, int w, const Plane& plane, double dt, Vec3& fi,
-                                  Vec3& ti, DissipationTally& tally, std::vector<ContactRecord>* records) {
-    const double gap = plane.normal.dot(s.x[i]) - plane.offset;  // centroid height above the wall
-    Vec3& hist = s.wall_shear[i * s.walls + w];
-    if (gap >= s.radius[i]) {
+  static inline void wall_contact(const DemState& s, const View& a, std::size_t i, int w, const Plane& plane,
+                                  double dt, Vec3& fi, Vec3& ti, DissipationTally& tally,
+                                  std::vector<ContactRecord>* records) {
+    const double gap = plane.normal.dot(a.x[i]) - plane.offset;  // centroid height above the wall
+    Vec3& hist = a.wall_shear[i * std::size_t(s.walls) + std::size_t(w)];
+    if (gap >= a.radius[i]) {
       if constexpr (S::friction && !kDry) hist.setZero();
       return;
     }
@@ -458,32 +579,38 @@ class Stepper final : public DemStepper, public PermutationListener {
     Vec3 arm;
     k.normal = -plane.normal;  // from the particle (A) into the wall (B)
     if constexpr (kSpheres) {
-      k.overlap = s.radius[i] - gap;
-      k.effective_radius = s.radius[i];  // flat wall: R* = r
-      arm = (s.radius[i] - 0.5 * k.overlap) * k.normal;
+      k.overlap = a.radius[i] - gap;
+      k.effective_radius = a.radius[i];  // flat wall: R* = r
+      arm = (a.radius[i] - 0.5 * k.overlap) * k.normal;
     } else {
-      ContactOptions opt;
-      opt.compute_curvatures = true;
-      const ContactResult r = contact_plane(s.shapes[i], s.shape_pose[i], plane, opt);
-      if (!r.overlap || !(r.penetration > 0.0)) {
+      // contact_plane's closed form, inlined and without the eigen-solve: the deepest point is
+      // the support point along -normal; it sits `height` above the wall (negative: overlap),
+      // the contact point halfway between it and its projection on the plane.
+      const Pose& pose = a.pose[i];
+      const Vec3 m = pose.orientation.conjugate() * k.normal;  // body frame, unit
+      double h = 0.0;
+      const Vec3 deepest = support_point(a.shapes[i], m, h);
+      const double height = (plane.normal.dot(pose.position) - plane.offset) - h;
+      if (!(height < 0.0)) {
         if constexpr (S::friction && !kDry) hist.setZero();
         return;
       }
-      k.overlap = r.penetration;
-      k.effective_radius = std::min(1.0 / std::max(r.curvature_a.mean(), 1e-300), s.radius_limit[i]);
-      arm = r.contact_point - s.x[i];
+      k.overlap = -height;
+      k.effective_radius = std::min(1.0 / std::max(support_mean_curvature(a.shapes[i], m), 1e-300), a.radius_limit[i]);
+      arm = (pose.position + pose.orientation * deepest - a.x[i]) - (0.5 * height) * plane.normal;
     }
-    k.effective_mass = s.mass[i];
-    k.v_rel = -s.v[i];
-    if constexpr (kRotation) k.v_rel -= s.w[i].cross(arm);
-    if constexpr (S::rolling) k.w_rel = -s.w[i];
+    k.effective_mass = a.mass[i];
+    k.inverse_effective_mass = a.inv_mass[i];
+    k.v_rel = -a.v[i];
+    if constexpr (kRotation) k.v_rel -= a.w[i].cross(arm);
+    if constexpr (S::rolling) k.w_rel = -a.w[i];
     Vec3 sh = Vec3::Zero();
     if constexpr (S::friction) sh = hist;
     const ContactLawForce cf = evaluate_contact<S, kMeasure>(k, s.pw, sh, dt, tally);
     if constexpr (S::friction && !kDry) hist = sh;
     if constexpr (kDry) {
       if (records)
-        records->push_back(ContactRecord{s.ids[i], -1 - w, w, s.x[i] + arm, k.normal, k.overlap, cf.normal_force,
+        records->push_back(ContactRecord{s.ids[i], -1 - w, w, a.x[i] + arm, k.normal, k.overlap, cf.normal_force,
                                          cf.tangential_force});
       return;
     }
@@ -503,84 +630,85 @@ class Stepper final : public DemStepper, public PermutationListener {
     const int nthreads = kDry ? 1 : s.threads;
     const std::size_t n = s.n;
     const std::size_t np = s.pi.size();
+    const View a = make_view(s, sphere_inverse_inertia(s));
     for (auto& t : s.tally) {
       t.elastic_normal = 0.0;
       t.elastic_tangential = 0.0;
     }
-    // 1) pairs: thread t accumulates into its own buffers (thread 0 into f/tq), static schedule,
-    //    so the sums are the same for a given thread count.
-#pragma omp parallel num_threads(nthreads)
-    {
-      const int t = omp_get_thread_num();
-      Vec3* f = t == 0 ? s.f.data() : s.tf[t].data();
-      Vec3* tq = t == 0 ? s.tq.data() : s.ttq[t].data();
-      std::fill(f, f + n, Vec3::Zero());
-      if constexpr (kRotation) std::fill(tq, tq + n, Vec3::Zero());
-      DissipationTally& tally = s.tally[t];
-      ContactCounters& counters = s.counters[t];
-      // Chunks dealt round-robin (still a fixed assignment for a thread count, so the sums stay
-      // reproducible): the particles are in spatial order, and halves of the list would give one
-      // thread the dense bed and the other the falling column.
-#pragma omp for schedule(static, kPairChunk)
-      for (std::size_t p = 0; p < np; ++p)
-        pair_contact<kMeasure, kDry>(s, p, dt, f, tq, tally, counters, records);
-    }
-    // 2) per particle: reduce the thread buffers, add gravity and the walls near it.
     if (walls_stale_) refresh_walls(s);
     const std::size_t nplanes = s.boundary.planes.size();
     const bool cyl = s.boundary.cylinder.has_value();
     const CylinderWall cw = cyl ? *s.boundary.cylinder : CylinderWall{};
     const int wall_count = s.walls;
-    const std::uint32_t* wall_begin = wall_begin_.data();
-    const std::uint32_t* wall_list = wall_list_.data();
+    const std::uint8_t* near_count = wall_count_.data();
+    const std::uint8_t* near_slots = wall_slots_.data();
+    const std::size_t nw = std::size_t(s.walls);
     const double h = 0.5 * s.dt;
-    const double* inv_inertia = kKick ? sphere_inverse_inertia(s) : nullptr;
+    const Vec3 g = s.g;
     bool finite = true;
+    // One parallel region for both passes (one fork/join per step fewer); the implicit barrier
+    // of the pair loop separates them.
 #pragma omp parallel num_threads(nthreads) reduction(&& : finite)
     {
       const int t = omp_get_thread_num();
       DissipationTally& tally = s.tally[t];
+      {
+        // 1) pairs: thread t accumulates into its own buffers (thread 0 into f/tq), static
+        //    schedule, so the sums are the same for a given thread count.
+        Vec3* f = t == 0 ? s.f.data() : s.tf[t].data();
+        Vec3* tq = t == 0 ? s.tq.data() : s.ttq[t].data();
+        std::fill(f, f + n, Vec3::Zero());
+        if constexpr (kRotation) std::fill(tq, tq + n, Vec3::Zero());
+        ContactCounters& counters = s.counters[t];
+        // Chunks dealt round-robin (still a fixed assignment for a thread count, so the sums stay
+        // reproducible): the particles are in spatial order, and halves of the list would give
+        // one thread the dense bed and the other the falling column.
+#pragma omp for schedule(static, kPairChunk)
+        for (std::size_t p = 0; p < np; ++p)
+          pair_contact<kMeasure, kDry>(s, a, p, dt, f, tq, tally, counters, records);
+      }
+      // 2) per particle: reduce the thread buffers, add gravity and the walls near it.
 #pragma omp for schedule(static, kParticleChunk)
       for (std::size_t i = 0; i < n; ++i) {
-        Vec3 fi = s.f[i];
-        Vec3 ti = kRotation ? s.tq[i] : Vec3::Zero();
+        Vec3 fi = a.f[i];
+        Vec3 ti = kRotation ? a.tq[i] : Vec3::Zero();
         for (int u = 1; u < nthreads; ++u) {
           fi += s.tf[u][i];
           if constexpr (kRotation) ti += s.ttq[u][i];
         }
-        fi += s.mass[i] * s.g;
-        for (std::uint32_t k = wall_begin[i]; k < wall_begin[i + 1]; ++k) {
-          const std::size_t w = wall_list[k];
+        fi += a.mass[i] * g;
+        for (std::uint32_t k = 0; k < near_count[i]; ++k) {
+          const std::size_t w = near_slots[i * nw + k];
           if (w < nplanes) {
-            wall_contact<kMeasure, kDry>(s, i, int(w), s.boundary.planes[w], dt, fi, ti, tally, records);
+            wall_contact<kMeasure, kDry>(s, a, i, int(w), s.boundary.planes[w], dt, fi, ti, tally, records);
             continue;
           }
           // The cylinder as the tangent plane at the particle's azimuth (exact for spheres).
-          Vec3 radial(s.x[i].x() - cw.centre_x, s.x[i].y() - cw.centre_y, 0.0);
+          Vec3 radial(a.x[i].x() - cw.centre_x, a.x[i].y() - cw.centre_y, 0.0);
           const double rho = radial.norm();
           radial = rho > 0.0 ? Vec3(radial / rho) : Vec3::UnitX();
           Plane plane;
           plane.normal = -radial;
           plane.offset = -(radial.x() * cw.centre_x + radial.y() * cw.centre_y) - cw.radius;
-          wall_contact<kMeasure, kDry>(s, i, wall_count - 1, plane, dt, fi, ti, tally, records);
+          wall_contact<kMeasure, kDry>(s, a, i, wall_count - 1, plane, dt, fi, ti, tally, records);
         }
         if constexpr (!kDry) {
-          s.f[i] = fi;
-          if constexpr (kRotation) s.tq[i] = ti;
+          a.f[i] = fi;
+          if constexpr (kRotation) a.tq[i] = ti;
         }
         if constexpr (kKick) {
-          Vec3& vi = s.v[i];
-          vi += (h * s.inv_mass[i]) * fi;
+          Vec3& vi = a.v[i];
+          vi += (h * a.inv_mass[i]) * fi;
           if constexpr (kRotation) {
             if constexpr (kSpheres) {
-              s.w[i] += (h * inv_inertia[i]) * ti;
+              a.w[i] += (h * a.inv_inertia[i]) * ti;
             } else {
-              s.L[i] += h * ti;
-              s.w[i] = s.q[i] * (s.q[i].conjugate() * s.L[i]).cwiseQuotient(s.inertia[i]);
+              a.L[i] += h * ti;
+              a.w[i] = a.q[i] * (a.q[i].conjugate() * a.L[i]).cwiseQuotient(a.inertia[i]);
             }
           }
           // Summed rather than branched on: NaN or infinity anywhere makes the sum non-finite.
-          finite = finite && std::isfinite(s.x[i].sum() + vi.sum());
+          finite = finite && std::isfinite(a.x[i].sum() + vi.sum());
         }
       }
     }
@@ -601,8 +729,11 @@ class Stepper final : public DemStepper, public PermutationListener {
   std::vector<double> inv_inertia_;
   bool kick_finite_ = true;
   bool walls_stale_ = true;
-  std::vector<std::uint32_t> wall_begin_;  ///< per particle (n + 1): its range in wall_list_
-  std::vector<std::uint32_t> wall_list_;   ///< walls within reach of each particle at the last build
+  std::vector<std::uint8_t> wall_count_;  ///< per particle: walls within reach at the last build
+  std::vector<std::uint8_t> wall_slots_;  ///< per particle `walls` slots: those walls' indices
+  // Rebuild scratch (swapped with the state's pair arrays; capacity kept between rebuilds).
+  std::vector<std::uint32_t> ni_, nj_;
+  std::vector<Vec3> nshift_, nshear_, nnormal_;
 };
 
 template <class Friction, class Damping, class Rolling>

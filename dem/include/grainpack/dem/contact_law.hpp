@@ -39,6 +39,7 @@
 /// the force; its torque is assembled by the caller from the lever arms).
 
 #include "grainpack/dem/material.hpp"
+#include "grainpack/geometry/poly_ellipsoid.hpp"
 
 #include <Eigen/Core>
 
@@ -53,13 +54,61 @@ namespace grainpack {
 inline constexpr double kTangentialMobility = 3.5;
 
 /// Constants of one kind of contact (particle-particle or particle-wall), from the material.
+/// Build it with make_contact_constants: the law reads the derived products below, which fold the
+/// material factors of k_n, k_t, gamma_n and gamma_t once per run instead of once per contact
+/// (one square root fewer per damped contact: gamma_n and gamma_t share sqrt(a m*)).
 struct ContactConstants {
   double effective_young = 0.0;  ///< E*, Pa
   double effective_shear = 0.0;  ///< G*, Pa
   double damping = 0.0;          ///< c = -2 sqrt(5/6) beta(e), dimensionless
   double friction = 0.0;         ///< mu
   double rolling_friction = 0.0; ///< mu_r
+  // --- derived (make_contact_constants) ---
+  double normal_stiffness = 0.0;      ///< (4/3) E*: k_n = normal_stiffness a, Pa
+  double tangential_stiffness = 0.0;  ///< 8 G*: k_t = tangential_stiffness a, Pa
+  double normal_damping = 0.0;        ///< c sqrt(2 E*): gamma_n = normal_damping sqrt(a m*), sqrt(Pa)
+  double tangential_damping = 0.0;    ///< c sqrt(8 G*): gamma_t = tangential_damping sqrt(a m*), sqrt(Pa)
 };
+
+/// The constants with their derived products filled in.
+inline ContactConstants make_contact_constants(double effective_young, double effective_shear, double damping,
+                                               double friction, double rolling_friction) {
+  ContactConstants c;
+  c.effective_young = effective_young;
+  c.effective_shear = effective_shear;
+  c.damping = damping;
+  c.friction = friction;
+  c.rolling_friction = rolling_friction;
+  c.normal_stiffness = (4.0 / 3.0) * effective_young;
+  c.tangential_stiffness = 8.0 * effective_shear;
+  c.normal_damping = damping * std::sqrt(2.0 * effective_young);
+  c.tangential_damping = damping * std::sqrt(8.0 * effective_shear);
+  return c;
+}
+
+/// Mean curvature H = (kappa_1 + kappa_2) / 2 (1/m) of `shape` at its support point in the
+/// body-frame direction m (unit; the support point's outward normal is m), in closed form from the
+/// support function of the octant of m, semi-axes a_k (Peters et al. 2009: each octant is an
+/// ellipsoid): the principal radii of curvature are the eigenvalues of the support Hessian
+/// (diag(a^2) - s s^T) / h in the tangent plane, so
+///   R_1 + R_2 = (sum a_k^2 - |s|^2) / h,   R_1 R_2 = prod a_k^2 / h^4   (Gaussian K = h^4 / prod a^2),
+///   H = (R_1 + R_2) / (2 R_1 R_2) = (sum a_k^2 - |s|^2) h^3 / (2 prod a_k^2),
+/// with h = sqrt(sum a_k^2 m_k^2) and s_k = a_k^2 m_k / h. The same number as
+/// `shape.curvatures(shape.support(m)).mean()` (test_perf_paths.cpp checks it to 1e-12) without the
+/// eigen-solve: two square roots and no division beyond 1/h^2. Octant choice as
+/// PolyEllipsoid::support (m_k >= 0 takes a_k^+).
+inline double support_mean_curvature(const PolyEllipsoid& shape, const Eigen::Vector3d& m) {
+  const SemiAxes& ax = shape.semi_axes();
+  const double a0 = m[0] >= 0.0 ? ax[0] : ax[1];
+  const double a1 = m[1] >= 0.0 ? ax[2] : ax[3];
+  const double a2 = m[2] >= 0.0 ? ax[4] : ax[5];
+  const double q0 = a0 * a0, q1 = a1 * a1, q2 = a2 * a2;
+  const double p0 = q0 * m[0], p1 = q1 * m[1], p2 = q2 * m[2];  // h s
+  const double h2 = p0 * m[0] + p1 * m[1] + p2 * m[2];
+  const double h = std::sqrt(h2);
+  const double s2 = (p0 * p0 + p1 * p1 + p2 * p2) / h2;
+  return (q0 + q1 + q2 - s2) * h2 * h / (2.0 * q0 * q1 * q2);
+}
 
 /// What the geometry and kinematics of one contact give the law.
 struct ContactKinematics {
@@ -67,6 +116,7 @@ struct ContactKinematics {
   double overlap = 0.0;         ///< delta > 0, m
   double effective_radius = 0.0;///< R*, m
   double effective_mass = 0.0;  ///< m*, kg
+  double inverse_effective_mass = 0.0;  ///< 1 / m* = 1/m_A + 1/m_B, 1/kg (saves the law two divisions)
   Eigen::Vector3d v_rel;        ///< velocity of B's contact point minus A's, m/s
   Eigen::Vector3d w_rel = Eigen::Vector3d::Zero();  ///< w_B - w_A (only read by rolling resistance)
 };
@@ -148,18 +198,20 @@ inline ContactLawForce evaluate_contact(const ContactKinematics& k, const Contac
                                      double dt, DissipationTally& tally) {
   ContactLawForce out;
   const double a = std::sqrt(k.effective_radius * k.overlap);  // contact radius, m
-  const double kn = (4.0 / 3.0) * c.effective_young * a;
+  const double kn = c.normal_stiffness * a;
   const double f_el = kn * k.overlap;
   const double vn = k.v_rel.dot(k.normal);  // > 0 while separating
   double fn = f_el;
+  [[maybe_unused]] double sqrt_am = 0.0;  // sqrt(a m*), shared by gamma_n and gamma_t
   if constexpr (S::damping) {
-    const double gamma_n = c.damping * std::sqrt(2.0 * c.effective_young * a * k.effective_mass);
+    sqrt_am = std::sqrt(a * k.effective_mass);
+    const double gamma_n = c.normal_damping * sqrt_am;
     // Not clipped at zero: the Tsuji/LIGGGHTS calibration of gamma_n against e assumes the
     // damping force acts to the end of the contact (clipping raises e = 0.5 to 0.55).
     fn = f_el - gamma_n * vn;
     // Work of the viscous force, booked at the velocity it really acts with (see "Energy
     // booking" above): v_n + (dt/2) F_n / m*.
-    tally.damping += gamma_n * vn * (vn + 0.5 * dt * fn / k.effective_mass) * dt;
+    tally.damping += gamma_n * vn * (vn + 0.5 * dt * fn * k.inverse_effective_mass) * dt;
   }
   out.normal_force = fn;
   out.force = fn * k.normal;
@@ -172,7 +224,7 @@ inline ContactLawForce evaluate_contact(const ContactKinematics& k, const Contac
     shear -= shear.dot(k.normal) * k.normal;
     const double new_norm2 = shear.squaredNorm();
     if (new_norm2 > 0.0) shear *= std::sqrt(old_norm2 / new_norm2);
-    const double kt = 8.0 * c.effective_shear * a;
+    const double kt = c.tangential_stiffness * a;
     if (dt > 0.0) {
       // k_t = 8 G* a follows the overlap, so the spring energy (1/2) k_t |xi|^2 changes at a held
       // displacement without any force doing work (the Mindlin law is not derived from a
@@ -201,9 +253,10 @@ inline ContactLawForce evaluate_contact(const ContactKinematics& k, const Contac
       shear *= scale;
       ft *= scale;
     } else if constexpr (S::damping) {
-      const double gamma_t = c.damping * std::sqrt(8.0 * c.effective_shear * a * k.effective_mass);
+      const double gamma_t = c.tangential_damping * sqrt_am;
       ft -= gamma_t * vt;
-      tally.damping += gamma_t * (vt.squaredNorm() + 0.5 * dt * kTangentialMobility * vt.dot(ft) / k.effective_mass) * dt;
+      tally.damping +=
+          gamma_t * (vt.squaredNorm() + 0.5 * dt * kTangentialMobility * vt.dot(ft) * k.inverse_effective_mass) * dt;
     }
     out.tangential_force = ft;
     out.force += ft;

@@ -159,6 +159,13 @@ class DemSystem {
   /// "spheres/frictionless" etc.: which compiled composition runs (for meta.json and benchmarks).
   [[nodiscard]] std::string composition() const;
 
+  /// Non-spherical pairs whose bounding spheres overlap are first tested for separation along
+  /// their previous contact normal (or, for a new pair, the line between the centres): a
+  /// separating plane proves P < 0 exactly, and the narrow-phase solver is skipped (on by
+  /// default). Switching it off runs the solver for every such pair; the forces are the same to
+  /// the solver tolerance (tests/dem/test_perf_paths.cpp). For cross-checks and benchmarks.
+  void set_separation_prefilter(bool on);
+
  private:
   void external_change(const std::function<void()>& change);
   /// Re-sorts the particle arrays spatially (Morton order) when due (see dem/src/reorder.hpp).
