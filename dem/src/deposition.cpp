@@ -419,7 +419,7 @@ DepositionResult run_deposition(const DemScene& scene, const Packing& initial, c
   bool window_open = false;
   double window_start = 0.0;
   std::vector<Eigen::Vector3d> x0(n);
-  std::vector<char> left_out(n, 0), union_out(n, 0);
+  std::vector<char> left_out(n, 0), candidate(n, 0);
   std::size_t left_count = 0;
   Kinetics kin;
   bool at_rest = false;
@@ -456,16 +456,41 @@ DepositionResult run_deposition(const DemScene& scene, const Packing& initial, c
     ++outcome.checks;
 
     // --- mode rattlers: the bed without its free rattlers, over a window -------------------------
+    // A grain is left out of the bed at this check when it moves (s_i >= v_rest) while touching
+    // at most rattler_contacts bodies, or, in an open window, when it drifted more than
+    // displacement_ratio r_i from the window's start (slow rolling and spinning grains in the
+    // floor layer; a drift alone is no motion of the bed unless many grains drift, which the
+    // bound on the count catches). A moving grain with more contacts is the bed moving.
     measure(sys, radius, g, kin);
-    std::size_t moving = 0, union_count = window_open ? left_count : 0;
+    std::size_t moving = 0, candidates = 0;
+    double drift = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       const bool mv = kin.speed[i] >= v_rest;
       moving += mv ? 1 : 0;
-      union_out[i] = char((window_open && left_out[i]) || mv);
-      if (mv && !(window_open && left_out[i])) ++union_count;
+      bool cand = mv;
+      if (window_open && !left_out[i]) {
+        const double di = (sys.centroid(i) - x0[i]).norm() / radius[i];
+        if (di > rc.displacement_ratio) cand = true;
+        else drift = std::max(drift, di);
+      }
+      cand = cand && !(window_open && left_out[i]);
+      candidate[i] = char(cand);
+      candidates += cand ? 1 : 0;
     }
     ck.moving = moving;
-    bool instant = union_count <= allowed;
+    const std::size_t union_count = (window_open ? left_count : 0) + candidates;
+    bool instant = union_count <= allowed;  // quiet at this check, rattlers aside
+    bool restart = false;                   // quiet now, but too many grains drifted: restart
+    if (!instant && window_open) {
+      // Too many left out over the window: is it quiet if the window restarts here?
+      std::size_t now_moving = 0;
+      for (std::size_t i = 0; i < n; ++i) now_moving += kin.speed[i] >= v_rest ? 1 : 0;
+      if (now_moving <= allowed) {
+        instant = true;
+        restart = true;
+        for (std::size_t i = 0; i < n; ++i) candidate[i] = char(kin.speed[i] >= v_rest);
+      }
+    }
     if (instant && moving > 0) {
       // Only the few moving grains need their contacts: one inspection pass, rarely.
       const ContactCounts cc = count_contacts(sys, initial);
@@ -473,10 +498,11 @@ DepositionResult run_deposition(const DemScene& scene, const Packing& initial, c
         if (kin.speed[i] >= v_rest && cc.particles[i] + cc.walls[i] > rc.rattler_contacts) ++ck.moving_caged;
       instant = ck.moving_caged == 0;
     }
+    ck.drift_ratio = drift;
     double bed_ratio = 0.0, bed_speed = 0.0;
     std::size_t bed_n = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      if (union_out[i]) continue;
+      if (candidate[i] || (window_open && !restart && left_out[i])) continue;
       bed_ratio += kin.ratio[i];
       bed_speed = std::max(bed_speed, kin.speed[i]);
       ++bed_n;
@@ -485,26 +511,19 @@ DepositionResult run_deposition(const DemScene& scene, const Packing& initial, c
     ck.bed_kinetic_ratio = bed_ratio;
     ck.bed_max_speed = bed_speed;
     instant = instant && bed_n > 0 && bed_ratio < rc.kinetic_ratio && bed_speed < v_rest;
-    bool window_holds = false;
-    if (instant && window_open) {
-      double drift = 0.0;
-      for (std::size_t i = 0; i < n; ++i)
-        if (!union_out[i]) drift = std::max(drift, (sys.centroid(i) - x0[i]).norm() / radius[i]);
-      ck.drift_ratio = drift;
-      window_holds = drift <= rc.displacement_ratio;
-    }
-    if (instant && window_open && window_holds) {
-      left_out.swap(union_out);
+    if (instant && window_open && !restart) {
+      for (std::size_t i = 0; i < n; ++i) left_out[i] = char(left_out[i] || candidate[i]);
       left_count = union_count;
     } else if (instant) {
-      // Open (or re-open after a drift) the window at this check.
+      // Open (or restart, after too many grains drifted) the window at this check.
       window_open = true;
       window_start = sys.time();
+      left_count = 0;
       for (std::size_t i = 0; i < n; ++i) {
         x0[i] = sys.centroid(i);
         left_out[i] = char(kin.speed[i] >= v_rest);
+        left_count += std::size_t(left_out[i]);
       }
-      left_count = moving;
     } else {
       window_open = false;
       left_count = 0;

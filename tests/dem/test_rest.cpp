@@ -66,10 +66,10 @@ DemScene roller_scene(DemRestCriterion::Mode mode) {
 /// The roller starts rolling without slip along +y at v0 = 0.2 sqrt(g r) (20 x the rest speed):
 /// with Hertz-Mindlin + Coulomb and no rolling resistance nothing dissipates pure rolling, so it
 /// never stops.
-DepositionObserver rolling_start(std::size_t roller) {
+DepositionObserver rolling_start(std::size_t roller, double speed_ratio = 0.2) {
   DepositionObserver obs;
-  obs.prepare = [roller](DemSystem& sys) {
-    const double v0 = 0.2 * std::sqrt(9.81 * kR);
+  obs.prepare = [roller, speed_ratio](DemSystem& sys) {
+    const double v0 = speed_ratio * std::sqrt(9.81 * kR);
     sys.set_velocity(roller, Vector3d(0.0, v0, 0.0));
     sys.set_angular_velocity(roller, Vector3d(-v0 / kR, 0.0, 0.0));  // v + w x (-r e_z) = 0
   };
@@ -117,8 +117,24 @@ TEST(DemRest, FreeRollingGrainKeepsTheStrictCriterionFromEnding) {
   EXPECT_GE(r.simulated_time, 0.5);
 }
 
+TEST(DemRest, SlowRollerBelowTheRestSpeedIsLeftOutByItsDrift) {
+  // Rolling at 0.7 x the rest speed v_rest = 0.01 sqrt(g r) (s_i includes the spin:
+  // sqrt(1.4) x 0.7 = 0.83 < 1), so it is never "moving"; but over the 5 sqrt(r/g) window it
+  // rolls 0.035 r, beyond the 0.01 r drift bound: only the drift rule tells it from the bed.
+  // With one contact (the floor) it is a rattler.
+  const RollerBed b = roller_bed();
+  RestOutcome out;
+  const DepositionResult r = run_deposition(roller_scene(DemRestCriterion::Mode::rattlers), b.packing, b.boundary,
+                                            rolling_start(b.roller, 0.007), out);
+  ASSERT_TRUE(r.settled) << out.reason;
+  EXPECT_EQ(out.reason, "rest_with_rattlers");
+  EXPECT_EQ(out.rattlers, 1u);
+  EXPECT_EQ(out.moving, 0u);  // below the rest speed throughout
+  EXPECT_LT(r.simulated_time, 0.5);
+}
+
 TEST(DemRest, TwoFreeGrainsAreMoreThanTheRattlerBoundAllows) {
-  // 42 grains allow max(floor(0.01 x 42), 1) = 1 rattler: a second roller keeps the run going.
+  // 42 grains allow max(floor(0.02 x 42), 1) = 1 rattler: a second roller keeps the run going.
   RollerBed b = roller_bed();
   const std::size_t second = b.packing.size();
   b.packing.add(1000, "sphere", PolyEllipsoid::sphere(kR),

@@ -58,10 +58,11 @@ struct DemPlacement {
 ///      mean_i KE_i / (m_i g r_i) < kinetic_ratio  and  max_i |v_i| < speed_ratio sqrt(g r_mean);
 ///  * mode `rattlers` (default): the same two bounds over the bed without its free rattlers, held
 ///    over a window of `window` x sqrt(r_mean / g), during which no grain outside the rattlers
-///    moved more than `displacement_ratio` x r_i. A rattler is a grain with s_i >= speed_ratio
-///    sqrt(g r_mean) at some check of the window while touching at most `rattler_contacts`
-///    bodies (particles + walls); at most max(1, floor(rattler_fraction N)) may be left out.
-///    Any moving grain with more contacts than that is part of the bed and keeps the run going.
+///    moved more than `displacement_ratio` x r_i. Rattlers are the grains that at some check of
+///    the window move (s_i >= speed_ratio sqrt(g r_mean)) while touching at most
+///    `rattler_contacts` bodies (particles + walls), or have drifted beyond that bound; at most
+///    max(1, floor(rattler_fraction N)) may be left out (none below 20 grains; more restart the
+///    window). A moving grain with more contacts is the bed itself and keeps the run going.
 ///
 /// The run stops anyway at max_time of simulated time (then meta.json says settled = false and
 /// the reason "max_time").
@@ -73,7 +74,7 @@ struct DemRestCriterion {
   double max_time = 30.0;        ///< s
   Mode mode = Mode::rattlers;
   int rattler_contacts = 2;          ///< most contacts a free rattler may have
-  double rattler_fraction = 0.01;    ///< most rattlers left out, fraction of N (at least 1)
+  double rattler_fraction = 0.02;    ///< most rattlers left out, fraction of N (at least 1)
   double window = 5.0;               ///< quiet window, units of sqrt(r_mean / g) (mode rattlers)
   double displacement_ratio = 0.01;  ///< largest drift of a bed grain over the window / r_i
 };
