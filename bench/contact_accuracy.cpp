@@ -48,6 +48,7 @@ struct SweepPoint {
   ContactOptions options;
   // Results of the up-front pass.
   double depth_median = 0, depth_p99 = 0, depth_max = 0, normal_median = 0, normal_p99 = 0, median_us = 0;
+  double median_raw_us = 0;  // before the clock-read overhead is subtracted
   double cpu_us = 0;  // mean thread CPU time per query (includes the two steady_clock reads, ~0.04 us)
   std::size_t failures = 0;
 };
@@ -67,6 +68,19 @@ std::vector<ContactCase> pair_set(const std::string& preset) {
 
 double angle(const Eigen::Vector3d& u, const Eigen::Vector3d& v) { return std::atan2(u.cross(v).norm(), u.dot(v)); }
 
+/// Cost of the two steady_clock reads that bracket every timed query (us): the median of 10^5
+/// empty intervals. It is the same for every method, so it is subtracted from every per-query
+/// median; on this machine it is ~0.025 us, ~7 % of an analytic query and noise for the others.
+double clock_overhead_us() {
+  std::vector<double> t(100000);
+  for (double& x : t) {
+    const auto t0 = std::chrono::steady_clock::now();
+    x = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  }
+  std::nth_element(t.begin(), t.begin() + static_cast<std::ptrdiff_t>(t.size() / 2), t.end());
+  return t[t.size() / 2];
+}
+
 /// This thread's CPU time in seconds (one read per pass: the clock is a system call here).
 double thread_cpu_seconds() {
   timespec t{};
@@ -74,7 +88,7 @@ double thread_cpu_seconds() {
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
-void measure(SweepPoint& p, const std::vector<ContactCase>& cases, ContactEngine& engine) {
+void measure(SweepPoint& p, const std::vector<ContactCase>& cases, ContactEngine& engine, double clock_us) {
   // Warm the FCL geometry cache (mesh construction is not a query).
   engine.query(cases.front().a, cases.front().pose_a, cases.front().b, cases.front().pose_b, p.options);
   std::vector<double> depth, normal, us(cases.size(), 1e300);
@@ -103,7 +117,8 @@ void measure(SweepPoint& p, const std::vector<ContactCase>& cases, ContactEngine
   p.depth_max = d.max;
   p.normal_median = n.median;
   p.normal_p99 = n.p99;
-  p.median_us = t.median;
+  p.median_raw_us = t.median;
+  p.median_us = std::max(t.median - clock_us, 0.0);
 }
 
 std::vector<SweepPoint> make_sweep() {
@@ -177,12 +192,13 @@ std::string knob_text(const SweepPoint& p) {
 void write_csv(const std::string& file, const std::vector<SweepPoint>& pts) {
   std::ofstream out(file);
   out << "preset,method,knob,value,depth_median,depth_p99,depth_max,normal_median,normal_p99,median_us,cpu_us,"
-         "failures\n";
+         "failures,median_raw_us,clock_us\n";
   out << std::setprecision(6);
   for (const auto& p : pts)
     out << p.preset << ',' << p.method << ',' << p.knob << ',' << p.value << ',' << p.depth_median << ','
         << p.depth_p99 << ',' << p.depth_max << ',' << p.normal_median << ',' << p.normal_p99 << ',' << p.median_us
-        << ',' << p.cpu_us << ',' << p.failures << '\n';
+        << ',' << p.cpu_us << ',' << p.failures << ',' << p.median_raw_us << ',' << (p.median_raw_us - p.median_us)
+        << '\n';
 }
 
 void write_svg(const std::string& file, const std::vector<SweepPoint>& pts, const std::string& subtitle) {
@@ -230,9 +246,11 @@ int main(int argc, char** argv) {
   static std::vector<SweepPoint> points = make_sweep();
   static std::map<std::string, std::vector<ContactCase>> cases;
   ContactEngine engine;
+  const double clock_us = clock_overhead_us();
+  std::fprintf(stderr, "clock-read overhead per timed query: %.4f us (subtracted from the medians)\n", clock_us);
   for (auto& p : points) {
     if (!cases.count(p.preset)) cases[p.preset] = pair_set(p.preset);
-    measure(p, cases[p.preset], engine);
+    measure(p, cases[p.preset], engine, clock_us);
     std::fprintf(stderr, "%-10s %-15s %-16s depth med %.2e p99 %.2e  normal med %.2e  %.3f us (cpu %.3f)\n",
                  p.preset.c_str(), p.method.c_str(), knob_text(p).c_str(), p.depth_median, p.depth_p99, p.normal_median,
                  p.median_us, p.cpu_us);

@@ -36,7 +36,8 @@ import csv, sys
 points_file, out_file, command, machine, when, commit, niceness, load = sys.argv[1:9]
 rows = list(csv.DictReader(open(points_file)))
 for r in rows:
-    for k in ("value", "depth_median", "depth_p99", "depth_max", "normal_median", "normal_p99", "median_us", "cpu_us"):
+    for k in ("value", "depth_median", "depth_p99", "depth_max", "normal_median", "normal_p99", "median_us", "cpu_us",
+              "median_raw_us", "clock_us"):
         r[k] = float(r[k])
 presets = []
 for r in rows:
@@ -55,8 +56,10 @@ out.append("Pairs: per preset, A at major semi-length 1 and B the same preset at
            "separated, seam). Errors are against the exact Minkowski construction: depth |P - P_exact| / L "
            "(L = smaller minimum semi-axis), normal angle in rad. Time: per query, the least disturbed of 3 "
            "passes, then the median over the pairs (wall clock, one thread, on 2 cores shared with other jobs: "
-           "treat times as +-50 %); *CPU us*: this thread's CPU time over the 3 passes divided by the queries "
-           "(a mean, not a median; it includes the two clock reads per query, ~0.04 us, and is not inflated by "
+           "treat times as +-50 %), minus the cost of the two clock reads that bracket each query "
+           f"({rows[0]['clock_us']:.3f} us on this run: the median of 10^5 empty intervals, the same for every "
+           "method); *CPU us*: this thread's CPU time over the 3 passes divided by the queries "
+           "(a mean, not a median; it includes the two clock reads per query and is not inflated by "
            "other jobs taking the core).\n")
 out.append("Every method runs through the same call, `ContactEngine::query`, on the same pairs, timed the same way. "
            "FCL: `fcl::distance` with `enable_signed_distance` and nearest points, solver GST_LIBCCD (GST_INDEP is "
@@ -96,7 +99,8 @@ out.append("\n## Goals of issue 3\n")
 out.append("Analytic at its default tolerance (1e-12) against (a) libccd GJK+EPA at every tolerance that is no more "
            "accurate (all of them: EPA's length accuracy is ~sqrt(tol)), taking the fastest such setting, and the "
            "most accurate one; (b) FCL meshes at the coarsest resolution whose median depth error is <= 1e-3 L. "
-           "Ratios are of the median wall-clock times above (CPU-time ratios in brackets). Goals: >= 10x for (a), "
+           "Ratios are of the median wall-clock times above (in brackets: the ratio of the raw medians, clock reads "
+           "included, and the CPU-time ratio). Goals: >= 10x for (a), "
            ">= 100x for (b); the last column says whether (b) is met on this run.\n")
 out.append("| preset | analytic err / us | libccd fastest no-better setting: ratio | libccd most accurate: ratio | FCL mesh reaching 1e-3: ratio | >= 100x FCL? |")
 out.append("|---|---|---|---|---|---|")
@@ -108,7 +112,9 @@ for g in goals:
     bcol = f"{knob(e[2])} (err {e[2]['depth_median']:.0e}): x{e[3]:.0f}" if e else "n/a"
     if m:
         cpu_ratio = m[0]["cpu_us"] / an["cpu_us"] if an["cpu_us"] > 0 else float("nan")
-        mcol = f"{int(m[0]['value'])} vertices: {m[0]['median_us']:.1f} us, x{m[1]:.0f} (CPU x{cpu_ratio:.0f})"
+        raw_ratio = m[0]["median_raw_us"] / an["median_raw_us"] if an["median_raw_us"] > 0 else float("nan")
+        mcol = (f"{int(m[0]['value'])} vertices: {m[0]['median_us']:.1f} us, x{m[1]:.0f} "
+                f"(raw x{raw_ratio:.0f}, CPU x{cpu_ratio:.0f})")
         met = "yes" if m[1] >= 100 else f"no (x{m[1]:.0f})"
     else:
         mcol, met = "no resolution up to 16384 reaches 1e-3", "n/a"
