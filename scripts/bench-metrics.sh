@@ -76,8 +76,8 @@ L.append("Spheres: 29³ FCC cells (97 556) with radii shrunk by up to 2 %. Non-s
          "shrunk by up to 0.2 %: a dense packing with most FCC neighbours in contact; `bench::fcc_shapes`). "
          "Set-Voronoi of non-spheres is not in compute_metrics here: see its own table.")
 L.append("")
-L.append("| benchmark | shapes / method | particles | wall time (s) | µs per particle | detail |")
-L.append("|---|---|---|---|---|---|")
+L.append("| benchmark | shapes / method | particles | wall time (s) | CPU time (s, main thread) | µs per particle (main-thread CPU) | detail |")
+L.append("|---|---|---|---|---|---|---|")
 names = {"BM_PackingFractionCentral": "packing fraction, central box (exact, cut particles integrated)",
          "BM_Profile": "φ(z) profile, 40 slabs", "BM_Contacts": "contact network (narrow phase, gap ≤ 1e-2)",
          "BM_Rdf": "g(r) to 3 mean diameters", "BM_Laguerre": "Laguerre local φ (CGAL)",
@@ -88,11 +88,11 @@ for b in c:
     detail = ""
     if "pairs_per_particle" in b: detail = f"{b['pairs_per_particle']:.1f} pairs per particle within gap 1e-2"
     if "z" in b: detail = f"φ = {b['phi']:.3f}, Z = {b['z']:.2f} (gap 1e-3)"
-    L.append(f"| {names[base]} | {b.get('label','')} | {int(b.get('particles',0))} | {secs(b):.2f} | {b.get('us_per_particle',0):.2f} | {detail} |")
+    L.append(f"| {names[base]} | {b.get('label','')} | {int(b.get('particles',0))} | {secs(b):.2f} | {cpu(b):.2f} | {b.get('us_per_particle',0):.2f} | {detail} |")
 L.append("")
 L.append("Set-Voronoi cost per surface point (dense stretched-FCC packings as above):")
 L.append("")
-L.append("| shape | particles | points per particle | points (incl. periodic images) | wall time (s) | µs per point | ⟨φ_l⟩ |")
+L.append("| shape | particles | points per particle | points (incl. periodic images) | wall time (s) | µs per point (main-thread CPU) | ⟨φ_l⟩ |")
 L.append("|---|---|---|---|---|---|---|")
 for b in c:
     if b["name"].startswith("BM_SetVoronoiCost"):
@@ -101,7 +101,7 @@ for b in c:
 L.append("")
 L.append("### Set-Voronoi: points per particle vs local-φ error and time (bench/metrics_accuracy.cpp)")
 L.append("")
-L.append("| shapes (reference) | particles | points per particle | mean rel. error of φ_l | max rel. error of φ_l | error of ⟨φ_l⟩ | error of global φ | wall time (s) | CPU time (s, main thread) | µs per point |")
+L.append("| shapes (reference) | particles | points per particle | mean rel. error of φ_l | max rel. error of φ_l | error of ⟨φ_l⟩ | error of global φ | wall time (s) | CPU time (s, main thread) | µs per point (main-thread CPU) |")
 L.append("|---|---|---|---|---|---|---|---|---|---|")
 for b in a:
     if b["name"].startswith("BM_SetVoronoiAccuracy"):
@@ -248,6 +248,15 @@ if m:
         M.append(f"* Contact fabric, every MC packing with N ≥ 1000 ({len(ratios)} packings, all shapes): mean N_c a²/56.25 = "
                  f"{mean(ratios):.2f} (1 for independent normals; the sd of one value is 0.63); {over} above a₉₉(N_c); "
                  f"{old_bound} above the study's former bound 3/√N.")
+    for shape in shapes[1:]:
+        g = [b for k, gg in fg.items() if k[0] == shape for b in gg]
+        if g:
+            o = sum(1 for b in g if b["orientation_anisotropy"] > 13.03 / math.sqrt(b["particles"]))
+            o0 = sum(1 for b in g if b["initial_orientation_anisotropy"] > 13.03 / math.sqrt(b["particles"]))
+            big = sum(1 for b in g if b["particles"] >= 4000 and b["orientation_anisotropy"] > 13.03 / math.sqrt(b["particles"]))
+            nbig = sum(1 for b in g if b["particles"] >= 4000)
+            M.append(f"* {shape}: orientation a_u above a₉₉(N) in {o} of {len(g)} packings ({big} of {nbig} with N ≥ 4000); "
+                     f"the random starts: {o0} of {len(g)}.")
     for shape in ["oblate", "carrot"]:
         rows = sorted((k[1], g) for k, g in fg.items() if k[0] == shape)
         if rows:
