@@ -31,6 +31,7 @@
 #include <ctime>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <unordered_map>
 
@@ -54,7 +55,19 @@ Snapshot structure(const Packing& p, const std::vector<ContactRecord>& contacts)
   double d_mean = 0.0;
   for (const auto& s : p.shapes) d_mean += 2.0 * s.max_semi_axis();
   d_mean /= double(p.size());
-  const Region region = central_region(p, 2.0 * d_mean);
+  // As the study: a band of 2 mean diameters, narrower (1.5, 1, 0.5 d) only if that leaves fewer
+  // than 50 grains (small beds are only ~5 d tall).
+  Region region = domain_region(p);
+  for (double band : {2.0, 1.5, 1.0, 0.5}) {
+    try {
+      region = central_region(p, band * d_mean);
+    } catch (const std::invalid_argument&) {
+      continue;
+    }
+    std::size_t inside = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) inside += region.contains(p.world_centroid(i)) ? 1 : 0;
+    if (inside >= 50) break;
+  }
   Snapshot out;
   out.phi = packing_fraction(p, region).packing_fraction;
   std::unordered_map<std::int64_t, std::size_t> index;

@@ -238,6 +238,14 @@ DepositionResult run_deposition(const DemScene& scene, const std::function<void(
   return run_deposition(scene, initial, boundary, progress, frame);
 }
 
+DepositionResult run_deposition(const DemScene& scene, const DepositionObserver& observer, RestOutcome& outcome) {
+  scene.validate();
+  const Packing assembly = scene.assembly_file ? read_packing(*scene.assembly_file) : make_assembly(scene.assembly);
+  const DemBoundary boundary = make_dem_boundary(scene, assembly);
+  const Packing initial = place_in_column(assembly, scene, boundary, scene.assembly.seed);
+  return run_deposition(scene, initial, boundary, observer, outcome);
+}
+
 DepositionResult run_deposition(const DemScene& scene, const Packing& initial, const DemBoundary& boundary,
                                 const std::function<void(const DemProgress&)>& progress,
                                 const std::function<void(const DemSystem&, int)>& frame) {

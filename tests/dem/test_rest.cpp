@@ -211,6 +211,31 @@ TEST(DemRest, SettlingBedDoesNotEndEarly) {
             << "), phi " << phi_rest << " -> " << phi_later << " after 1 s more, drifted " << drifted << "\n";
 }
 
+TEST(DemRest, OutcomeOfASmallDepositionIsReported) {
+  // 24 spheres (fewer than 20 would allow no rattler): the scene's own assembly and placement.
+  DemScene s = test::bare_scene(true, true, true, true);
+  s.assembly.shape_name = "sphere";
+  s.assembly.count = 24;
+  s.assembly.sizes.kind = SizeDistribution::Kind::constant;
+  s.assembly.sizes.constant = 0.01;
+  s.assembly.seed = 5;
+  s.rest.max_time = 3.0;
+  RestOutcome out;
+  const DepositionResult r = run_deposition(s, DepositionObserver{}, out);
+  ASSERT_TRUE(r.settled);
+  EXPECT_EQ(out.reason, "rest_with_rattlers");
+  EXPECT_EQ(out.mode, "rattlers");
+  EXPECT_EQ(out.rattlers_allowed, 1u);  // max(floor(0.02 x 24), 1)
+  EXPECT_DOUBLE_EQ(r.rest_time, out.rest_time);
+  // The run ends one window after rest_time (to a check interval).
+  EXPECT_NEAR(out.end_time - out.rest_time, out.window, s.rest.check_interval + 1e-9);
+  EXPECT_NEAR(out.speed_threshold, 0.01 * std::sqrt(9.81 * 0.01), 1e-12);
+  const nlohmann::json j = rest_outcome_to_json(out);
+  for (const char* key : {"reason", "mode", "rest_time", "end_time", "window_s", "rattlers", "moving_at_end",
+                          "moving_grains", "drift_over_r"})
+    EXPECT_TRUE(j.contains(key)) << key;
+}
+
 TEST(DemRest, SceneKeysRoundTripAndAreValidated) {
   const auto dir = std::filesystem::temp_directory_path() / "grainpack_dem_rest_scene_test";
   std::filesystem::create_directories(dir);

@@ -83,6 +83,10 @@ struct DepositionObserver {
 DepositionResult run_deposition(const DemScene& scene, const Packing& initial, const DemBoundary& boundary,
                                 const DepositionObserver& observer, RestOutcome& outcome);
 
+/// The same from the scene's assembly (scene.assembly or scene.assembly_file) placed by
+/// place_in_column with scene.assembly.seed, as run_deposition(scene, progress, frame).
+DepositionResult run_deposition(const DemScene& scene, const DepositionObserver& observer, RestOutcome& outcome);
+
 /// The moving grains of the current state (s_i = sqrt(2 KE_i / m_i) >= speed, m/s), fastest
 /// first, at most `limit`; `initial` gives the shapes and ids, `gravity` (m/s^2) the KE scale.
 std::vector<MovingGrain> moving_grains(const DemSystem& sys, const Packing& initial, double speed, double gravity,
