@@ -5,7 +5,9 @@
 // (Jodrey-Tory: Z -> 6 only as the contraction rate -> 0), and docs/metrics.md "MC packings"
 // measures Z_nr(1e-3) = 5.50-5.52 at the study's kappa = 0.05 (the lower edge of the case's 5.5-6.5)
 // but 5.82-5.84 at kappa = 0.02 (three seeds, N = 2000), so the range below is asserted where the
-// packer reaches it with a margin of 0.3 (the seed-to-seed sd is 0.01).
+// packer reaches it with a margin of 0.3 (the seed-to-seed sd is 0.01). One MC thread: the result
+// does not depend on the thread count, and OpenMP's spinning threads cost ~8x the CPU time on a
+// busy 2-core machine (3.5 s CPU for the packing with one thread).
 #include "cli_runner.hpp"
 
 #include <gtest/gtest.h>
@@ -53,7 +55,7 @@ TEST(CliMcSpheres, MonodisperseRandomCloseCase12CoordinationAndRdf) {
     std::ofstream s(dir / "scene.json");
     s << R"({"name": "case-12", "assembly": {"shape": "sphere", "count": 2000, "seed": 1,
              "sizes": {"kind": "constant", "radius": 1.0}},
-             "mc": {"seed": 1, "mass_split": "centre_of_mass", "combine": "sum",
+             "mc": {"seed": 1, "threads": 1, "mass_split": "centre_of_mass", "combine": "sum",
                     "rotation": "normalised", "growth": {"rate": 0.02}}})";
   }
   auto r = run_cli("pack mc --scene '" + (dir / "scene.json").string() + "' --output '" + (dir / "mc").string() + "'",
