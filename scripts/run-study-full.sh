@@ -203,8 +203,17 @@ for s in order:
     rows.append((s, "particles in region (band)", f"{mm['particles_in_region']} (whole box)",
                  f"{dm['particles_in_region']} ({dm.get('wall_band_diameters', dm['wall_band'] / max(1e-300, dm.get('mean_diameter', 1))):.2f} d)", "", ""))
     mc_run, dem_run = mc["run"], dem["run"]
+    # The rest outcome (docs/scenes-dem.md): reason, rest time and the grains left out, when the
+    # study records it (dem/include/grainpack/dem/rest.hpp, rest_outcome_to_json).
+    rest = dem_run.get("rest") or {}
+    rest_note = ""
+    if rest:
+        rest_note = f" ({rest.get('reason')}, rest at {rest['rest_time']:.1f} s, {rest.get('rattlers', 0)} rattlers left out, {rest.get('moving_at_end', 0)} moving at the end)" \
+            if rest.get("rest_time") is not None else f" ({rest.get('reason')}, {rest.get('moving_at_end', 0)} moving at the end)"
+    elif dem_run.get("settled") and "rest_time" in dem_run:
+        rest_note = f" (rest criterion first held at {dem_run['rest_time']:.1f} s)"
     ref_row(s, "run status", f"{mc_run.get('stop_reason', '?')}, {mc_run.get('sweeps')} sweeps",
-            ("at rest" if dem_run.get("settled") else "NOT at rest") + f" after {dem_run.get('simulated_time', 0):.1f} s simulated",
+            ("at rest" if dem_run.get("settled") else "NOT at rest") + f" after {dem_run.get('simulated_time', 0):.1f} s simulated" + rest_note,
             "MC converged; DEM bed at rest", bool(mc_run.get("converged")) and bool(dem_run.get("settled")))
     cpu = lambda r: f", {r['cpu_seconds']:.0f} s CPU" if "cpu_seconds" in r else ""
     rows.append((s, "generator time", f"{mc_run.get('seconds', 0):.1f} s{cpu(mc_run)}", f"{dem_run.get('seconds', 0):.1f} s{cpu(dem_run)}", "", ""))
