@@ -173,16 +173,15 @@ for s in order:
     a_mc, a_dem = mm["fabric"]["anisotropy"], dm["fabric"]["anisotropy"]
     nc_mc = mm["fabric"]["contact_normal_detail"]["count"]
     tilt_dem = dm["fabric"]["contact_normal_detail"]["major_axis_tilt_deg"]
-    if s == "sphere":
-        bound = 3.0 / math.sqrt(max(1, nc_mc))
-        ref_row(s, "contact anisotropy a, MC", f(a_mc), "", f"isotropic: a < 3/√N_c = {bound:.3f} (case 17)", a_mc < bound)
-    else:
-        # A non-sphere's contact normals follow its own axes, so they are not N_c independent
-        # samples: the noise scale of an isotropic packing is set by the particle count.
-        bound = 3.0 / math.sqrt(max(1, mm["particles_in_region"]))
-        ref_row(s, "contact anisotropy a, MC", f(a_mc), "",
-                f"isotropic: a < 3/√N = {bound:.3f} (case 17 with N particles, not N_c = {nc_mc} normals: a grain's normals follow its axes)",
-                a_mc < bound)
+    # The bound is the 99 % quantile of the anisotropy of N_c independent isotropic unit vectors
+    # (metrics: isotropic_anisotropy_quantile, ~13/sqrt(N_c)); a random packing's finite contact
+    # count alone gives a ~ 7/sqrt(N_c), so the former 3/sqrt(N) was below plain noise.
+    bound = mm["fabric"].get("anisotropy_noise_p99")
+    if bound is None:
+        raise SystemExit("metrics.json has no fabric.anisotropy_noise_p99: rerun with REANALYZE=1")
+    ref_row(s, "contact anisotropy a, MC", f(a_mc), "",
+            f"isotropic: a below the 99 % noise quantile of N_c = {nc_mc} random normals, {bound:.3f} (case 17)",
+            a_mc < bound)
     ref_row(s, "contact anisotropy a, DEM (major axis tilt from vertical)", "", f"{f(a_dem)} ({tilt_dem:.0f}°)",
             "gravity deposition: a > 0, major eigenvector within 15° of vertical (case 17)", a_dem > 0 and tilt_dem <= 15.0)
     if s != "sphere":

@@ -4,6 +4,7 @@
 #include "commands.hpp"
 
 #include "grainpack/dem/contacts_io.hpp"
+#include "grainpack/dem/rest.hpp"
 #include "grainpack/dem/simulation.hpp"
 #include "grainpack/geometry/json_config.hpp"
 #include "grainpack/geometry/mesh_io.hpp"
@@ -88,9 +89,11 @@ void run_pack_dem(const PackDemArgs& a, const std::string& command_line) {
     write_packing_mesh(dir / "frames" / name, sys.packing(), MeshFormat::vtp, vtp);
   };
   const auto t0 = std::chrono::steady_clock::now();
-  const DepositionResult r = run_deposition(scene, progress, scene.output.frame_interval > 0.0
-                                                                ? std::function<void(const DemSystem&, int)>(frame)
-                                                                : std::function<void(const DemSystem&, int)>());
+  DepositionObserver observer;
+  observer.progress = progress;
+  if (scene.output.frame_interval > 0.0) observer.frame = frame;
+  RestOutcome rest;
+  const DepositionResult r = run_deposition(scene, observer, rest);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   nlohmann::json meta;
@@ -108,6 +111,7 @@ void run_pack_dem(const PackDemArgs& a, const std::string& command_line) {
   meta["settled"] = r.settled;
   meta["rest_time"] = r.settled ? nlohmann::json(r.rest_time) : nlohmann::json(nullptr);
   meta["rest_state"] = {{"mean_kinetic_ratio", r.mean_kinetic_ratio}, {"max_speed", r.max_speed}};
+  meta["rest"] = rest_outcome_to_json(rest);  // which criterion ended the run, the grains still moving
   meta["initial_column_top"] = r.placement_height;
   meta["overlap"] = {{"mean_over_mean_diameter", r.mean_overlap_ratio}, {"max_over_mean_diameter", r.max_overlap_ratio}};
   std::size_t pp = 0, pw = 0;

@@ -2,6 +2,7 @@
 #include "study.hpp"
 
 #include "grainpack/dem/contacts_io.hpp"
+#include "grainpack/dem/rest.hpp"
 #include "grainpack/dem/simulation.hpp"
 #include "grainpack/geometry/assembly.hpp"
 #include "grainpack/geometry/json_config.hpp"
@@ -322,12 +323,15 @@ std::vector<ShapeStudy> run_study(const StudyConfig& config, const fs::path& out
     t0 = std::chrono::steady_clock::now();
     c0 = std::clock();
     auto last = t0;
-    const DepositionResult dr = run_deposition(scene, column, boundary, [&](const DemProgress& p) {
+    DepositionObserver observer;
+    observer.progress = [&](const DemProgress& p) {
       if (seconds_since(last) < 5.0) return;
       last = std::chrono::steady_clock::now();
       std::fprintf(stderr, "[study] %s dem: t = %.2f s, %.3g steps/s, KE %.3g J, %zu/%zu moving\n", s.shape.c_str(),
                    p.time, p.steps_per_second, p.kinetic_energy, p.moving, p.particles);
-    });
+    };
+    RestOutcome rest;
+    const DepositionResult dr = run_deposition(scene, column, boundary, observer, rest);
     s.dem.seconds = seconds_since(t0);
     const double dem_cpu = cpu_seconds_since(c0);
     s.dem.packing = dr.packing;
@@ -343,7 +347,8 @@ std::vector<ShapeStudy> run_study(const StudyConfig& config, const fs::path& out
                  {"energy_dissipated", dr.energy.dissipated()},
                  {"energy_balance_error", dr.energy.balance_error()},
                  {"seconds", s.dem.seconds},
-                 {"cpu_seconds", dem_cpu}};
+                 {"cpu_seconds", dem_cpu},
+                 {"rest", rest_outcome_to_json(rest)}};
     if (!dr.settled)
       std::fprintf(stderr, "[study] %s dem: WARNING not at rest after %.1f s simulated; the last state is analysed\n",
                    s.shape.c_str(), dr.simulated_time);
