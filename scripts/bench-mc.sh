@@ -321,26 +321,10 @@ def speedup():
         sections[idx] = head + "\n".join(rows)
         flush()
 
-if mode in ("ratio", "speedup"):
-    ratio() if mode == "ratio" else speedup()
-    flush()
-    print("bench-mc: wrote", doc)
-    raise SystemExit(0)
-
-if mode == "presets-100k":
-    presets_100k()
-    flush()
-    print("bench-mc: wrote", doc)
-    raise SystemExit(0)
-
-if mode == "full-more":
-    full_more()
-    flush()
-    print("bench-mc: wrote", doc)
-    raise SystemExit(0)
-
-if mode == "full":
-    full()
+# Modes that write one section each, then stop; the default (--quick) goes on below.
+single = {"ratio": ratio, "speedup": speedup, "presets-100k": presets_100k, "full-more": full_more, "full": full}
+if mode in single:
+    single[mode]()
     flush()
     print("bench-mc: wrote", doc)
     raise SystemExit(0)
