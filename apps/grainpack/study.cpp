@@ -25,12 +25,13 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 // Process CPU time (all threads) since c0, s: on a shared machine wall time alone overstates cost.
 double cpu_seconds_since(std::clock_t c0) { return double(std::clock() - c0) / CLOCKS_PER_SEC; }
 
-McMassSplit parse_mass_split(const std::string& s) {
-  return s == "centre-of-mass" ? McMassSplit::centre_of_mass : McMassSplit::spec;
+std::string hyphens_to_underscores(std::string v) {
+  std::replace(v.begin(), v.end(), '-', '_');
+  return v;
 }
-const char* mass_split_name(McMassSplit v) { return v == McMassSplit::centre_of_mass ? "centre-of-mass" : "spec"; }
-const char* rotation_name(McRotation v) {
-  return v == McRotation::normalised ? "normalised" : v == McRotation::none ? "none" : "as-written";
+// The names are those of to_string (packing/mc.hpp), after hyphens_to_underscores.
+McMassSplit parse_mass_split(const std::string& s) {
+  return s == "centre_of_mass" ? McMassSplit::centre_of_mass : McMassSplit::spec;
 }
 McCombine parse_combine(const std::string& s) { return s == "average" ? McCombine::average : McCombine::sum; }
 McRotation parse_rotation(const std::string& s) {
@@ -123,21 +124,22 @@ StudyConfig read_study_config(const fs::path& file) {
   c.count = static_cast<std::size_t>(scene.integer("count", static_cast<std::int64_t>(c.count), 2, 10'000'000));
   c.seed = static_cast<std::uint64_t>(scene.integer("seed", 1, 0, INT64_MAX));
   c.threads = static_cast<int>(scene.integer("threads", 0, 0, 1024));
-  if (auto sizes = scene.optional_object("sizes")) {
-    const std::string kind = sizes->string("distribution", "lognormal", {"lognormal", "constant", "uniform"});
-    c.sizes.kind = kind == "constant"  ? SizeDistribution::Kind::constant
-                   : kind == "uniform" ? SizeDistribution::Kind::uniform
-                                       : SizeDistribution::Kind::truncated_lognormal;
-    c.sizes.r0 = sizes->number("r0", c.sizes.r0, 1e-9, 1e9);
-    c.sizes.sigma = sizes->number("sigma", c.sizes.sigma, 0.0, 10.0);
-    c.sizes.r_min = sizes->number("r_min", c.sizes.r_min, 1e-9, 1e9);
-    c.sizes.r_max = sizes->number("r_max", c.sizes.r_max, 1e-9, 1e9);
-    c.sizes.constant = sizes->number("radius", c.sizes.constant, 1e-9, 1e9);
-    sizes->finish();
+  if (const nlohmann::json* sizes = scene.raw("sizes")) {
+    // The same object as an assembly's "sizes" (docs/file-formats.md, shared parser), so one
+    // distribution can be pasted between scene files. Study files written before that used the
+    // key "distribution" for "kind"; it is still read.
+    nlohmann::json j = *sizes;
+    if (j.is_object() && j.contains("distribution")) {
+      if (j.contains("kind"))
+        throw ConfigError(scene.where("sizes") + ": give 'kind' or its old name 'distribution', not both");
+      j["kind"] = j["distribution"];
+      j.erase("distribution");
+    }
     try {
+      c.sizes = size_distribution_from_json(j, file.string() + ": key sizes");
       c.sizes.validate();
     } catch (const std::invalid_argument& e) {
-      throw ConfigError(scene.where("sizes") + ": " + e.what());
+      throw ConfigError(e.what());
     }
   }
   if (auto mc = scene.optional_object("mc")) {
@@ -148,11 +150,13 @@ StudyConfig read_study_config(const fs::path& file) {
     c.mc.growth_rate = mc->number("growth_rate", c.mc.growth_rate, 1e-6, 10.0);
     c.mc.boundary = mc->string("boundary", "periodic", {"periodic", "container"}) == "container" ? McBoundary::container
                                                                                                : McBoundary::periodic;
-    c.mc.mass_split =
-        parse_mass_split(mc->string("mass_split", mass_split_name(c.mc.mass_split), {"spec", "centre-of-mass"}));
+    // The spellings of `pack mc` scenes and metrics.json (underscores); the hyphenated ones of
+    // older study files are accepted too.
+    c.mc.mass_split = parse_mass_split(hyphens_to_underscores(mc->string(
+        "mass_split", to_string(c.mc.mass_split), {"spec", "centre_of_mass", "centre-of-mass"})));
     c.mc.combine = parse_combine(mc->string("combine", "sum", {"sum", "average"}));
-    c.mc.rotation =
-        parse_rotation(mc->string("rotation", rotation_name(c.mc.rotation), {"as-written", "normalised", "none"}));
+    c.mc.rotation = parse_rotation(hyphens_to_underscores(mc->string(
+        "rotation", to_string(c.mc.rotation), {"as_written", "as-written", "normalised", "none"})));
     mc->finish();
   }
   if (auto dem = scene.optional_object("dem")) {
@@ -218,11 +222,7 @@ std::vector<ShapeStudy> reanalyze_study(const StudyConfig& requested, const fs::
   if (fs::exists(output / "metrics.json")) {
     const nlohmann::json old = read_json_file(output / "metrics.json");
     const nlohmann::json mc = old.value("config", nlohmann::json::object()).value("mc", nlohmann::json::object());
-    const auto name = [&](const char* key) {
-      std::string v = mc.value(key, std::string());
-      std::replace(v.begin(), v.end(), '_', '-');
-      return v;
-    };
+    const auto name = [&](const char* key) { return hyphens_to_underscores(mc.value(key, std::string())); };
     if (mc.contains("mass_split")) config.mc.mass_split = parse_mass_split(name("mass_split"));
     if (mc.contains("rotation")) config.mc.rotation = parse_rotation(name("rotation"));
     if (mc.contains("combine")) config.mc.combine = parse_combine(name("combine"));

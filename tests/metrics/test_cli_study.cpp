@@ -102,3 +102,41 @@ TEST(CliStudy, BadSceneKeyAndBadShapeExitWithTwoNamingTheProblem) {
   EXPECT_NE(r.err.find("cube"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "o2" / "report.html"));
 }
+
+// The study reads `sizes` with the assembly parser and the MC choices in the `pack mc` spellings;
+// the older study spellings still parse. A trailing unknown key stops the run after everything
+// before it was read, so these cases cost no packing.
+TEST(CliStudy, SceneSizesAndMcChoicesUseTheSharedSpellings) {
+  if (!fs::exists(GRAINPACK_CLI)) GTEST_FAIL() << "CLI not built: " << GRAINPACK_CLI;
+  const fs::path dir = scratch("spellings");
+  const auto run_scene = [&](const std::string& name, const std::string& text) {
+    {
+      std::ofstream s(dir / (name + ".json"));
+      s << text;
+    }
+    return run_cli("study --scene '" + (dir / (name + ".json")).string() + "' --output '" + (dir / name).string() + "'",
+                   dir);
+  };
+  // Canonical and old spellings both get past sizes and mc: the error is the unknown key at the end.
+  for (const char* scene :
+       {R"({"sizes": {"kind": "truncated_lognormal", "r0": 1, "sigma": 0.25}, "mc": {"mass_split": "centre_of_mass", "rotation": "as_written"}, "zzz": 1})",
+        R"({"sizes": {"distribution": "lognormal", "r0": 1, "sigma": 0.25}, "mc": {"mass_split": "centre-of-mass", "rotation": "as-written"}, "zzz": 1})"}) {
+    const auto r = run_scene("accepted", scene);
+    EXPECT_EQ(r.exit_code, 2) << scene;
+    EXPECT_NE(r.err.find("'zzz'"), std::string::npos) << scene << "\n" << r.err;
+  }
+  auto r = run_scene("badkind", R"({"sizes": {"kind": "gaussian"}})");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("sizes.kind"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("gaussian"), std::string::npos) << r.err;
+  r = run_scene("both", R"({"sizes": {"kind": "constant", "distribution": "lognormal"}})");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("not both"), std::string::npos) << r.err;
+  r = run_scene("badkey", R"({"sizes": {"kind": "uniform", "sigma": 0.3}})");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("sizes.sigma"), std::string::npos) << r.err;
+  r = run_scene("badsplit", R"({"mc": {"mass_split": "half"}})");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("mc.mass_split"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "accepted" / "report.html"));
+}
