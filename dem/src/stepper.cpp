@@ -216,6 +216,29 @@ class Stepper final : public DemStepper, public PermutationListener {
   }
 
   void advance(DemState& s, bool measure) override {
+    if (s.contacts_enabled && !s.need_build) {
+      if (measure ? fused_step<true>(s) : fused_step<false>(s)) {
+        if (!kick_finite_) report_non_finite(s);
+        s.time += s.dt;
+        ++s.steps;
+        return;
+      }
+      // The drift moved a particle by more than the margin: the step goes on as below with a
+      // rebuild (the drift is done).
+      const auto t1 = Clock::now();
+      maybe_rebuild(s);
+      const auto t2 = Clock::now();
+      s.timings.neighbour += std::chrono::duration<double>(t2 - t1).count();
+      if (measure)
+        forces<true, false, true>(s, s.dt, nullptr);
+      else
+        forces<false, false, true>(s, s.dt, nullptr);
+      s.timings.forces += seconds_since(t2);
+      if (!kick_finite_) report_non_finite(s);
+      s.time += s.dt;
+      ++s.steps;
+      return;
+    }
     const auto t0 = Clock::now();
     kick_drift(s);
     const auto t1 = Clock::now();
@@ -273,24 +296,73 @@ class Stepper final : public DemStepper, public PermutationListener {
     double max_disp2 = 0.0;
     const View a = make_view(s, sphere_inverse_inertia(s));
 #pragma omp parallel for num_threads(s.threads) schedule(static) reduction(max : max_disp2)
-    for (std::size_t i = 0; i < n; ++i) {
-      a.v[i] += (h * a.inv_mass[i]) * a.f[i];
-      a.x[i] += dt * a.v[i];
-      if constexpr (kRotation) {
-        if constexpr (kSpheres) {
-          a.w[i] += (h * a.inv_inertia[i]) * a.tq[i];
-          rotate_by(a.q[i], a.w[i], dt);
-        } else {
-          a.L[i] += h * a.tq[i];
-          free_rotation(a.q[i], a.L[i], a.inertia[i], dt, a.w[i]);
-          const Quat qs = a.q[i] * a.q_pb[i].conjugate();
-          a.pose[i] = Pose(a.x[i] - qs * a.c_body[i], qs);
-        }
-      }
-      const double d2 = (a.x[i] - a.x0[i]).squaredNorm();
-      if (d2 > max_disp2) max_disp2 = d2;
-    }
+    for (std::size_t i = 0; i < n; ++i) max_disp2 = std::max(max_disp2, kick_drift_one(a, i, dt, h));
     if (max_disp2 > s.margin * s.margin) s.need_build = true;
+  }
+
+  /// Opening half kick and drift of particle i; returns its squared displacement since the last
+  /// neighbour-list build.
+  static inline double kick_drift_one(const View& a, std::size_t i, double dt, double h) {
+    a.v[i] += (h * a.inv_mass[i]) * a.f[i];
+    a.x[i] += dt * a.v[i];
+    if constexpr (kRotation) {
+      if constexpr (kSpheres) {
+        a.w[i] += (h * a.inv_inertia[i]) * a.tq[i];
+        rotate_by(a.q[i], a.w[i], dt);
+      } else {
+        a.L[i] += h * a.tq[i];
+        free_rotation(a.q[i], a.L[i], a.inertia[i], dt, a.w[i]);
+        const Quat qs = a.q[i] * a.q_pb[i].conjugate();
+        a.pose[i] = Pose(a.x[i] - qs * a.c_body[i], qs);
+      }
+    }
+    return (a.x[i] - a.x0[i]).squaredNorm();
+  }
+
+  /// One step in a single parallel region when the neighbour list stays valid: drift, then
+  /// (after the barrier of the drift loop, whose max reduction every thread then reads) the pair
+  /// and per-particle passes of forces() with the closing kick. On an idle 2-core machine each
+  /// fork/join wakes a sleeping thread (tens of us on a VM with OMP_WAIT_POLICY=passive); this
+  /// is one fork/join per step instead of two. The work and its split between threads are the
+  /// same as kick_drift + forces, so the results are bitwise those of the two-region step.
+  /// Returns false, with the drift done and need_build set, when a particle moved more than the
+  /// margin: the caller rebuilds and calls forces().
+  template <bool kMeasure>
+  [[gnu::flatten]] bool fused_step(DemState& s) {
+    const auto t0 = Clock::now();
+    const double dt = s.dt, h = 0.5 * dt;
+    const std::size_t n = s.n;
+    const View a = make_view(s, sphere_inverse_inertia(s));
+    const ForceSetup fs = prepare_forces(s);
+    const double margin2 = s.margin * s.margin;
+    double max_disp2 = 0.0;
+    bool finite = true;
+    Clock::time_point t1 = t0;
+    bool rebuild = false;
+#pragma omp parallel num_threads(s.threads) reduction(&& : finite)
+    {
+#pragma omp for schedule(static) reduction(max : max_disp2)
+      for (std::size_t i = 0; i < n; ++i) max_disp2 = std::max(max_disp2, kick_drift_one(a, i, dt, h));
+      // The implicit barrier above makes the reduced max_disp2 visible to every thread: all take
+      // the same branch.
+      if (max_disp2 > margin2) {
+#pragma omp master
+        rebuild = true;
+      } else {
+#pragma omp master
+        t1 = Clock::now();
+        force_passes<kMeasure, false, true>(s, a, fs, s.threads, dt, nullptr, finite);
+      }
+    }
+    if (rebuild) {
+      s.need_build = true;
+      s.timings.integrate += seconds_since(t0);
+      return false;
+    }
+    s.timings.integrate += std::chrono::duration<double>(t1 - t0).count();
+    s.timings.forces += seconds_since(t1);
+    kick_finite_ = finite;
+    return true;
   }
 
   void kick(DemState& s) {
@@ -621,6 +693,39 @@ class Stepper final : public DemStepper, public PermutationListener {
     }
   }
 
+  /// What the force passes read besides the View: set up once per step, before the region.
+  struct ForceSetup {
+    std::size_t n, np, nplanes, nw;
+    bool cyl;
+    CylinderWall cw;
+    int wall_count;
+    const std::uint8_t* near_count;
+    const std::uint8_t* near_slots;
+    double h;
+    Vec3 g;
+  };
+
+  ForceSetup prepare_forces(DemState& s) {
+    for (auto& t : s.tally) {
+      t.elastic_normal = 0.0;
+      t.elastic_tangential = 0.0;
+    }
+    if (walls_stale_) refresh_walls(s);
+    ForceSetup fs;
+    fs.n = s.n;
+    fs.np = s.pi.size();
+    fs.nplanes = s.boundary.planes.size();
+    fs.cyl = s.boundary.cylinder.has_value();
+    fs.cw = fs.cyl ? *s.boundary.cylinder : CylinderWall{};
+    fs.wall_count = s.walls;
+    fs.near_count = wall_count_.data();
+    fs.near_slots = wall_slots_.data();
+    fs.nw = std::size_t(s.walls);
+    fs.h = 0.5 * s.dt;
+    fs.g = s.g;
+    return fs;
+  }
+
   // flatten: the contact law and the Eigen expressions inline into the loop (GCC left
   // evaluate_contact and some 3-vector kernels out of line: 25 % of a sphere run in calls).
   /// kKick: also the closing half kick of the step on each particle's final force and torque
@@ -628,91 +733,90 @@ class Stepper final : public DemStepper, public PermutationListener {
   template <bool kMeasure, bool kDry, bool kKick = false>
   [[gnu::flatten]] void forces(DemState& s, double dt, std::vector<ContactRecord>* records) {
     const int nthreads = kDry ? 1 : s.threads;
-    const std::size_t n = s.n;
-    const std::size_t np = s.pi.size();
     const View a = make_view(s, sphere_inverse_inertia(s));
-    for (auto& t : s.tally) {
-      t.elastic_normal = 0.0;
-      t.elastic_tangential = 0.0;
-    }
-    if (walls_stale_) refresh_walls(s);
-    const std::size_t nplanes = s.boundary.planes.size();
-    const bool cyl = s.boundary.cylinder.has_value();
-    const CylinderWall cw = cyl ? *s.boundary.cylinder : CylinderWall{};
-    const int wall_count = s.walls;
-    const std::uint8_t* near_count = wall_count_.data();
-    const std::uint8_t* near_slots = wall_slots_.data();
-    const std::size_t nw = std::size_t(s.walls);
-    const double h = 0.5 * s.dt;
-    const Vec3 g = s.g;
+    const ForceSetup fs = prepare_forces(s);
     bool finite = true;
     // One parallel region for both passes (one fork/join per step fewer); the implicit barrier
     // of the pair loop separates them.
 #pragma omp parallel num_threads(nthreads) reduction(&& : finite)
+    force_passes<kMeasure, kDry, kKick>(s, a, fs, nthreads, dt, records, finite);
+    if constexpr (kKick) kick_finite_ = finite;
+  }
+
+  /// The pair pass and the per-particle pass (reduction of the thread buffers, gravity, walls,
+  /// closing kick when kKick), run by every thread of an enclosing parallel region of `nthreads`
+  /// threads (orphaned worksharing loops). `finite` (this thread's) is and-ed with the kick's
+  /// finiteness probe.
+  template <bool kMeasure, bool kDry, bool kKick>
+  [[gnu::always_inline]] inline void force_passes(DemState& s, const View& a, const ForceSetup& fs, int nthreads,
+                                                  double dt, std::vector<ContactRecord>* records, bool& finite) {
+    const std::size_t n = fs.n, np = fs.np, nplanes = fs.nplanes, nw = fs.nw;
+    const std::uint8_t* near_count = fs.near_count;
+    const std::uint8_t* near_slots = fs.near_slots;
+    const CylinderWall& cw = fs.cw;
+    const double h = fs.h;
+    const Vec3 g = fs.g;
+    const int t = omp_get_thread_num();
+    DissipationTally& tally = s.tally[t];
     {
-      const int t = omp_get_thread_num();
-      DissipationTally& tally = s.tally[t];
-      {
-        // 1) pairs: thread t accumulates into its own buffers (thread 0 into f/tq), static
-        //    schedule, so the sums are the same for a given thread count.
-        Vec3* f = t == 0 ? s.f.data() : s.tf[t].data();
-        Vec3* tq = t == 0 ? s.tq.data() : s.ttq[t].data();
-        std::fill(f, f + n, Vec3::Zero());
-        if constexpr (kRotation) std::fill(tq, tq + n, Vec3::Zero());
-        ContactCounters& counters = s.counters[t];
-        // Chunks dealt round-robin (still a fixed assignment for a thread count, so the sums stay
-        // reproducible): the particles are in spatial order, and halves of the list would give
-        // one thread the dense bed and the other the falling column.
+      // 1) pairs: thread t accumulates into its own buffers (thread 0 into f/tq), static
+      //    schedule, so the sums are the same for a given thread count.
+      Vec3* f = t == 0 ? s.f.data() : s.tf[t].data();
+      Vec3* tq = t == 0 ? s.tq.data() : s.ttq[t].data();
+      std::fill(f, f + n, Vec3::Zero());
+      if constexpr (kRotation) std::fill(tq, tq + n, Vec3::Zero());
+      ContactCounters& counters = s.counters[t];
+      // Chunks dealt round-robin (still a fixed assignment for a thread count, so the sums stay
+      // reproducible): the particles are in spatial order, and halves of the list would give
+      // one thread the dense bed and the other the falling column.
 #pragma omp for schedule(static, kPairChunk)
-        for (std::size_t p = 0; p < np; ++p)
-          pair_contact<kMeasure, kDry>(s, a, p, dt, f, tq, tally, counters, records);
-      }
-      // 2) per particle: reduce the thread buffers, add gravity and the walls near it.
+      for (std::size_t p = 0; p < np; ++p)
+        pair_contact<kMeasure, kDry>(s, a, p, dt, f, tq, tally, counters, records);
+    }
+    // 2) per particle: reduce the thread buffers, add gravity and the walls near it.
 #pragma omp for schedule(static, kParticleChunk)
-      for (std::size_t i = 0; i < n; ++i) {
-        Vec3 fi = a.f[i];
-        Vec3 ti = kRotation ? a.tq[i] : Vec3::Zero();
-        for (int u = 1; u < nthreads; ++u) {
-          fi += s.tf[u][i];
-          if constexpr (kRotation) ti += s.ttq[u][i];
+    for (std::size_t i = 0; i < n; ++i) {
+      Vec3 fi = a.f[i];
+      Vec3 ti = kRotation ? a.tq[i] : Vec3::Zero();
+      for (int u = 1; u < nthreads; ++u) {
+        fi += s.tf[u][i];
+        if constexpr (kRotation) ti += s.ttq[u][i];
+      }
+      fi += a.mass[i] * g;
+      for (std::uint32_t k = 0; k < near_count[i]; ++k) {
+        const std::size_t w = near_slots[i * nw + k];
+        if (w < nplanes) {
+          wall_contact<kMeasure, kDry>(s, a, i, int(w), s.boundary.planes[w], dt, fi, ti, tally, records);
+          continue;
         }
-        fi += a.mass[i] * g;
-        for (std::uint32_t k = 0; k < near_count[i]; ++k) {
-          const std::size_t w = near_slots[i * nw + k];
-          if (w < nplanes) {
-            wall_contact<kMeasure, kDry>(s, a, i, int(w), s.boundary.planes[w], dt, fi, ti, tally, records);
-            continue;
+        // The cylinder as the tangent plane at the particle's azimuth (exact for spheres).
+        Vec3 radial(a.x[i].x() - cw.centre_x, a.x[i].y() - cw.centre_y, 0.0);
+        const double rho = radial.norm();
+        radial = rho > 0.0 ? Vec3(radial / rho) : Vec3::UnitX();
+        Plane plane;
+        plane.normal = -radial;
+        plane.offset = -(radial.x() * cw.centre_x + radial.y() * cw.centre_y) - cw.radius;
+        wall_contact<kMeasure, kDry>(s, a, i, fs.wall_count - 1, plane, dt, fi, ti, tally, records);
+      }
+      if constexpr (!kDry) {
+        a.f[i] = fi;
+        if constexpr (kRotation) a.tq[i] = ti;
+      }
+      if constexpr (kKick) {
+        Vec3& vi = a.v[i];
+        vi += (h * a.inv_mass[i]) * fi;
+        if constexpr (kRotation) {
+          if constexpr (kSpheres) {
+            a.w[i] += (h * a.inv_inertia[i]) * ti;
+          } else {
+            a.L[i] += h * ti;
+            a.w[i] = a.q[i] * (a.q[i].conjugate() * a.L[i]).cwiseQuotient(a.inertia[i]);
           }
-          // The cylinder as the tangent plane at the particle's azimuth (exact for spheres).
-          Vec3 radial(a.x[i].x() - cw.centre_x, a.x[i].y() - cw.centre_y, 0.0);
-          const double rho = radial.norm();
-          radial = rho > 0.0 ? Vec3(radial / rho) : Vec3::UnitX();
-          Plane plane;
-          plane.normal = -radial;
-          plane.offset = -(radial.x() * cw.centre_x + radial.y() * cw.centre_y) - cw.radius;
-          wall_contact<kMeasure, kDry>(s, a, i, wall_count - 1, plane, dt, fi, ti, tally, records);
         }
-        if constexpr (!kDry) {
-          a.f[i] = fi;
-          if constexpr (kRotation) a.tq[i] = ti;
-        }
-        if constexpr (kKick) {
-          Vec3& vi = a.v[i];
-          vi += (h * a.inv_mass[i]) * fi;
-          if constexpr (kRotation) {
-            if constexpr (kSpheres) {
-              a.w[i] += (h * a.inv_inertia[i]) * ti;
-            } else {
-              a.L[i] += h * ti;
-              a.w[i] = a.q[i] * (a.q[i].conjugate() * a.L[i]).cwiseQuotient(a.inertia[i]);
-            }
-          }
-          // Summed rather than branched on: NaN or infinity anywhere makes the sum non-finite.
-          finite = finite && std::isfinite(a.x[i].sum() + vi.sum());
-        }
+        // Summed rather than branched on: NaN or infinity anywhere makes the sum non-finite.
+        finite = finite && std::isfinite(a.x[i].sum() + vi.sum());
       }
     }
-    if constexpr (kKick) kick_finite_ = finite;
   }
 
   /// 1 / I of each sphere (isotropic), so that the kicks multiply instead of divide; rebuilt
