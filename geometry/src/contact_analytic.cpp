@@ -38,17 +38,11 @@ bool safe_direction(const Eigen::Vector3d& v, Eigen::Vector3d& unit, double& len
   return true;
 }
 
-/// Principal curvatures at a body-frame surface point, with the directions rotated to the world.
-PrincipalCurvatures world_curvatures(const PolyEllipsoid& shape, const Eigen::Quaterniond& q,
-                                     const Eigen::Vector3d& body_point) {
-  PrincipalCurvatures pc = shape.curvatures(body_point);
-  pc.direction_max = q * pc.direction_max;
-  pc.direction_min = q * pc.direction_min;
-  return pc;
-}
-
-/// The same with the body-to-world rotation given as a matrix.
-PrincipalCurvatures world_curvatures(const PolyEllipsoid& shape, const Eigen::Matrix3d& rotation,
+/// Principal curvatures at a body-frame surface point, with the directions rotated to the world by
+/// `rotation` (body to world: an Eigen::Quaterniond or an Eigen::Matrix3d, anything with
+/// rotation * Eigen::Vector3d).
+template <class Rotation>
+PrincipalCurvatures world_curvatures(const PolyEllipsoid& shape, const Rotation& rotation,
                                      const Eigen::Vector3d& body_point) {
   PrincipalCurvatures pc = shape.curvatures(body_point);
   pc.direction_max = rotation * pc.direction_max;
@@ -238,16 +232,15 @@ inline int tangent_axis(const Eigen::Vector3d& n) {
 /// s2 = 1 - n_k^2 (>= 2/3, k being the axis of n's smallest component). The Newton step is
 /// invariant under the choice of tangent basis once the metric s2 I is accounted for (see newton());
 /// the orthonormal basis used before (Duff et al. 2017) cost a division on the critical path of
-/// every iteration.
+/// every iteration. e is built from k as 0/1 doubles and t2 as a cross product, not by a switch on
+/// k: k is random from query to query, so the switch's indirect or conditional branch mispredicted
+/// on the first iteration of most cold queries (measured: 4-5 % of a cold query; the products
+/// with the zeros of e are exact, so the basis has the values of the switch's).
 inline double tangent_basis(const Eigen::Vector3d& n, int k, Eigen::Vector3d& t1, Eigen::Vector3d& t2) {
   const double nk = n[k];
-  t1 = -nk * n;
-  t1[k] += 1.0;
-  switch (k) {
-    case 0: t2 = {0.0, n.z(), -n.y()}; break;
-    case 1: t2 = {-n.z(), 0.0, n.x()}; break;
-    default: t2 = {n.y(), -n.x(), 0.0}; break;
-  }
+  const Eigen::Vector3d e(static_cast<double>(k == 0), static_cast<double>(k == 1), static_cast<double>(k == 2));
+  t1 = e - nk * n;
+  t2 = n.cross(e);
   return 1.0 - nk * nk;
 }
 
