@@ -294,7 +294,7 @@ McResult run_mc(Packing& packing, const McOptions& o) {
   std::vector<PolyEllipsoid> shapes;
   shapes.reserve(n);
   for (std::size_t k = 0; k < n; ++k) shapes.push_back(packing.shapes[perm[k]]);
-  std::vector<Eigen::Vector3d> cbody(n), c(n), ref(n), move(n), theta(n);
+  std::vector<Eigen::Vector3d> cbody(n), c(n), move(n), theta(n);
   std::vector<Eigen::Quaterniond> q(n);
   std::vector<double> rb(n), req(n), mass(n);
   std::vector<unsigned char> sphere(n);
@@ -312,6 +312,46 @@ McResult run_mc(Packing& packing, const McOptions& o) {
     rb_max = std::max(rb_max, rb[i]);
   }
   rb_mean /= static_cast<double>(n);
+  // Broad-phase spheres (detail::enclosing_sphere): for a poly-ellipsoid the smallest of a few
+  // spheres that contain it, centred `boff` (body frame) from the centroid, radius `rs`; for spheres
+  // and ellipsoids the sphere about the centroid (boff = 0, rs = rb, and the code below reduces to
+  // the centroid's sphere bit for bit). The carrot's is 0.7 r instead of 0.775 r: 26 % fewer
+  // candidate pairs and bounding-sphere overlaps. Computed once per shape up to scale (the cache's
+  // key is the semi-axes over the largest); a shape within 1e-12 of a key, a'_k <= (1 + 1e-12) a_max' key_k,
+  // lies in the key's body scaled by (1 + 1e-12) a_max', so the key's sphere scaled by a_max' with
+  // its radius raised by 1e-12 (R + |o|) contains it.
+  std::vector<Eigen::Vector3d> boff(n, Eigen::Vector3d::Zero()), sc(n), sref(n);
+  std::vector<double> rs(rb);
+  std::vector<unsigned char> has_off(n, 0);
+  {
+    std::vector<std::pair<SemiAxes, detail::BoundingSphere>> cache;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (shapes[i].kind() != ShapeKind::poly_ellipsoid) continue;
+      const double a_max = shapes[i].max_semi_axis();
+      SemiAxes key = shapes[i].semi_axes();
+      for (double& v : key) v /= a_max;
+      const detail::BoundingSphere* unit = nullptr;
+      for (const auto& [k, b] : cache) {
+        bool same = true;
+        for (int ax = 0; ax < 6 && same; ++ax) same = std::abs(key[ax] - k[ax]) <= 1e-12 * k[ax];
+        if (same) {
+          unit = &b;
+          break;
+        }
+      }
+      if (!unit) {
+        cache.emplace_back(key, detail::enclosing_sphere(PolyEllipsoid(key)));
+        unit = &cache.back().second;
+      }
+      const double r = a_max * (unit->radius * (1.0 + 1e-12) + 1e-12 * unit->centre.norm());
+      if (r < rb[i]) {
+        rs[i] = r;
+        boff[i] = a_max * unit->centre - cbody[i];
+        has_off[i] = 1;
+      }
+    }
+  }
+  auto sphere_centre = [&](std::size_t i) -> Eigen::Vector3d { return has_off[i] ? Eigen::Vector3d(c[i] + q[i] * boff[i]) : c[i]; };
   const double margin = o.verlet_margin * rb_mean;
   const double solid = packing.solid_volume();
   res.initial_length = dom.lengths().x();
@@ -373,7 +413,8 @@ McResult run_mc(Packing& packing, const McOptions& o) {
       for (std::size_t i = 0; i < n; ++i)
         for (int k = 0; k < 3; ++k) c[i][k] -= len[k] * std::floor((c[i][k] - dom.lower[k]) / len[k]);
     }
-    search->build(c, rb, dom, margin);
+    for (std::size_t i = 0; i < n; ++i) sc[i] = sphere_centre(i);
+    search->build(sc, rs, dom, margin);
     old_pairs.swap(pairs);
     old_slots.swap(slots);
     search->candidate_pairs(pairs);
@@ -408,7 +449,7 @@ McResult run_mc(Packing& packing, const McOptions& o) {
       adj[fill[pairs[k].i]++] = static_cast<std::uint32_t>(k << 1);
       adj[fill[pairs[k].j]++] = static_cast<std::uint32_t>((k << 1) | 1u);
     }
-    ref = c;
+    sref = sc;
     ++res.rebuilds;
     need_rebuild = false;
     res.seconds_broad += seconds_since(t0);
@@ -465,7 +506,8 @@ McResult run_mc(Packing& packing, const McOptions& o) {
         const Eigen::Vector3d cj = c[j] + shift;
         pair_rel[k] = 0.0;
         const double reach = rb[i] + rb[j];
-        if ((cj - c[i]).squaredNorm() >= reach * reach) continue;  // bounding spheres apart
+        const double reach_s = rs[i] + rs[j];
+        if ((sc[j] + shift - sc[i]).squaredNorm() >= reach_s * reach_s) continue;  // bounding spheres apart
         PairSlot& s = slots[k];
         if (sphere[i] && sphere[j]) {
           // Two spheres: the closed form of contact_analytic (normal along the centre line,
@@ -521,7 +563,7 @@ McResult run_mc(Packing& packing, const McOptions& o) {
             WallSlot& s = wall_slots[i * n_walls + w];
             s.overlap = false;
             wall_rel[i * n_walls + w] = 0.0;
-            if (walls[w].normal.dot(c[i]) - walls[w].offset >= rb[i]) continue;
+            if (walls[w].normal.dot(sc[i]) - walls[w].offset >= rs[i]) continue;
             const ContactResult r = contact_plane(shapes[i], pi, walls[w], local);
             if (!r.overlap || !(r.penetration > 0.0)) continue;
             s.overlap = true;
@@ -615,8 +657,9 @@ McResult run_mc(Packing& packing, const McOptions& o) {
         theta[i] = scale * r_sum;
         c[i] += move[i];
         if (rotate_me) q[i] = rotate(q[i], theta[i]);
+        sc[i] = sphere_centre(i);
       }
-      max_disp2 = std::max(max_disp2, (c[i] - ref[i]).squaredNorm());
+      max_disp2 = std::max(max_disp2, (sc[i] - sref[i]).squaredNorm());
     }
     ++res.sweeps;
     if (max_disp2 > margin * margin) need_rebuild = true;
@@ -628,9 +671,13 @@ McResult run_mc(Packing& packing, const McOptions& o) {
       if (sum > (1.0 - o.growth_stall_fraction) * before) {
         const double s = 1.0 + o.growth_rate * mean;
         const Eigen::Vector3d lower = dom.lower;
+        // The candidate list stays valid: the scaled reference spheres are only farther apart,
+        // and a broad-phase centre moves by s (c - c_ref) plus (s - 1) at most |boff| <= rs from
+        // its scaled reference, which the larger reach s (rs_i + rs_j) absorbs.
         for (std::size_t i = 0; i < n; ++i) {
           c[i] = lower + s * (c[i] - lower);
-          ref[i] = lower + s * (ref[i] - lower);
+          sref[i] = lower + s * (sref[i] - lower);
+          sc[i] = sphere_centre(i);
         }
         dom.upper = lower + s * (dom.upper - lower);
         if (container) {

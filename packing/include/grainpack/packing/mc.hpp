@@ -159,6 +159,25 @@ std::vector<std::uint32_t> morton_order(const Packing& packing);
 /// line); a non-zero verdict means the bodies are apart by more than 1e-13 of their size.
 int separating_axis_test(const PolyEllipsoid& a, const Pose& pose_a, const PolyEllipsoid& b, const Pose& pose_b,
                          const Eigen::Vector3d* previous_normal);
+
+/// An upper bound of max over the surface of |x - point| (body frame, m), at most ~1e-4 of the
+/// largest semi-axis above the true value: branch and bound over each octant's patch with a
+/// rigorous second-order bound (packing/src/bounding_sphere.cpp). About 0.01-10 ms per call.
+double farthest_surface_distance(const PolyEllipsoid& shape, const Eigen::Vector3d& point);
+
+/// A sphere that contains the body: centre in the body frame (about the geometric centre), m.
+struct BoundingSphere {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+};
+
+/// The smallest of the spheres about the centroid (PolyEllipsoid::bounding_radius_about_centroid)
+/// and about a few candidate centres (per axis the geometric centre or the middle of the extent),
+/// each with the radius farthest_surface_distance. Always contains the body; for a sphere or an
+/// ellipsoid it is the sphere of radius max_semi_axis() about the centre; for the carrot the
+/// minimal sphere (0.7 r about x1 = 0.3 r, instead of 0.775 r about the centroid). run_mc's broad
+/// phase uses it for poly-ellipsoids.
+BoundingSphere enclosing_sphere(const PolyEllipsoid& shape);
 }  // namespace detail
 
 }  // namespace grainpack
