@@ -726,12 +726,10 @@ class Stepper final : public DemStepper, public PermutationListener {
     return fs;
   }
 
-  // flatten: the contact law and the Eigen expressions inline into the loop (GCC left
-  // evaluate_contact and some 3-vector kernels out of line: 25 % of a sphere run in calls).
-  /// kKick: also the closing half kick of the step on each particle's final force and torque
-  /// (sets kick_finite_).
+  /// The force passes in their own parallel region. kKick: also the closing half kick of the
+  /// step on each particle's final force and torque (sets kick_finite_).
   template <bool kMeasure, bool kDry, bool kKick = false>
-  [[gnu::flatten]] void forces(DemState& s, double dt, std::vector<ContactRecord>* records) {
+  void forces(DemState& s, double dt, std::vector<ContactRecord>* records) {
     const int nthreads = kDry ? 1 : s.threads;
     const View a = make_view(s, sphere_inverse_inertia(s));
     const ForceSetup fs = prepare_forces(s);
@@ -746,9 +744,12 @@ class Stepper final : public DemStepper, public PermutationListener {
   /// The pair pass and the per-particle pass (reduction of the thread buffers, gravity, walls,
   /// closing kick when kKick), run by every thread of an enclosing parallel region of `nthreads`
   /// threads (orphaned worksharing loops). `finite` (this thread's) is and-ed with the kick's
-  /// finiteness probe.
+  /// finiteness probe. flatten + noinline: the contact law and the Eigen kernels inline into the
+  /// loops here (a flatten on the functions that open the parallel region does not reach into
+  /// a callee of the outlined region body: evaluate_contact and pair_contact stayed calls, 25 %
+  /// slower at N = 1000); one call per thread and step.
   template <bool kMeasure, bool kDry, bool kKick>
-  [[gnu::always_inline]] inline void force_passes(DemState& s, const View& a, const ForceSetup& fs, int nthreads,
+  [[gnu::flatten, gnu::noinline]] void force_passes(DemState& s, const View& a, const ForceSetup& fs, int nthreads,
                                                   double dt, std::vector<ContactRecord>* records, bool& finite) {
     const std::size_t n = fs.n, np = fs.np, nplanes = fs.nplanes, nw = fs.nw;
     const std::uint8_t* near_count = fs.near_count;
