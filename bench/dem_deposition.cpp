@@ -9,10 +9,15 @@
 //    simulated time: particle-steps/s per shape (the cost of non-spherical contacts).
 //  * BM_SafetyFactor/percent: accuracy vs cost of the time step: two-body restitution and energy
 //    error, settled phi and Z of a small bed, wall time.
+//  * BM_MachineCeiling: what two threads can give on this machine at this moment, independent of
+//    the DEM code: the wall-clock speed-up of a compute-only loop (no memory traffic, no
+//    synchronisation) and the cost of an OpenMP fork/join and of a barrier (with the run's
+//    OMP_WAIT_POLICY), the two synchronisations of a DEM step.
 
 #include "grainpack/dem/simulation.hpp"
 
 #include <benchmark/benchmark.h>
+#include <omp.h>
 
 #include <time.h>
 
@@ -298,6 +303,57 @@ BENCHMARK(BM_SafetyFactor)
     ->UseManualTime()
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
+
+/// Work of one thread in BM_MachineCeiling: eight independent multiply-add chains (enough to keep a
+/// core's floating-point pipes busy), registers only. Returns the sum so that it is not optimised
+/// away.
+double compute_only(long iterations) {
+  double c[8] = {1, 2, 3, 4, 5, 6, 7, 8};
+  for (long k = 0; k < iterations; ++k)
+    for (double& x : c) x = x * 0.999999999 + 1e-9;
+  double s = 0.0;
+  for (double x : c) s += x;
+  return s;
+}
+
+void BM_MachineCeiling(benchmark::State& state) {
+  constexpr long kIterations = 100'000'000;  // ~0.4 s per thread at 2 GHz
+  constexpr int kRegions = 20000;             // fork/joins and barriers timed
+  for (auto _ : state) {
+    double wall[3] = {0, 0, 0};
+    double sink = 0.0;
+    for (int t = 1; t <= 2; ++t) {
+      const double t0 = omp_get_wtime();
+#pragma omp parallel num_threads(t) reduction(+ : sink)
+      sink += compute_only(kIterations);  // the same work per thread: ideal time is constant
+      wall[t] = omp_get_wtime() - t0;
+    }
+    // Fork/join: an almost empty region (one store per thread), as a DEM step opens each.
+    std::vector<double> slot(16 * 2, 0.0);  // one cache line per thread
+    double t0 = omp_get_wtime();
+    for (int k = 0; k < kRegions; ++k) {
+#pragma omp parallel num_threads(2)
+      slot[16 * omp_get_thread_num()] += 1.0;
+    }
+    const double fork_join = (omp_get_wtime() - t0) / kRegions;
+    // Barrier inside one region, as between the drift, pair and particle passes.
+    t0 = omp_get_wtime();
+#pragma omp parallel num_threads(2)
+    for (int k = 0; k < kRegions; ++k) {
+      slot[16 * omp_get_thread_num()] += 1.0;
+#pragma omp barrier
+    }
+    const double barrier = (omp_get_wtime() - t0) / kRegions;
+    benchmark::DoNotOptimize(sink);
+    benchmark::DoNotOptimize(slot.data());
+    state.SetIterationTime(wall[1] + wall[2]);
+    // Two threads did twice the work of one: speed-up = 2 t1 / t2 (2 on two free cores).
+    state.counters["compute_speedup_2"] = 2.0 * wall[1] / wall[2];
+    state.counters["fork_join_us"] = 1e6 * fork_join;
+    state.counters["barrier_us"] = 1e6 * barrier;
+  }
+}
+BENCHMARK(BM_MachineCeiling)->UseManualTime()->Iterations(1)->Unit(benchmark::kSecond);
 
 }  // namespace
 

@@ -10,16 +10,32 @@
 #
 # Needs python3 (the peers' gen_assembly.py / analyze.py) and, for the side-by-side figures,
 # LIGGGHTS from Debian (apt-get install liggghts; never a grainpack dependency).
-# Environment: BUILD (default build-dem), PEERS (default /work/shared/peers/dem).
+# Environment: BUILD (default build-dem), PEERS (default /work/shared/peers/dem), DOC (default
+# docs/dem.md), REPEATS_1000 / REPEATS_5000 / REPEATS_20000 (interleaved grainpack + LIGGGHTS runs
+# per N, medians reported; default 5 / 3 / 1), SESSION_NICE (see below).
 set -eu
 mode=${1:-quick}
-# Idle OpenMP threads sleep at barriers instead of spinning: on a shared machine a spinning
-# thread burns the time slice its descheduled partner needs (2-thread runs were 10x slower than
-# 1-thread under load with the default policy). Costs a futex wake per barrier on an idle machine.
-export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
+# OpenMP waiting: a thread that reaches a barrier spins GOMP_SPINCOUNT iterations, then sleeps.
+# libgomp's default (300 000 spins, ~ms) burns the time slice a descheduled partner needs on a
+# shared machine (2-thread runs were 10x slower than 1-thread under load); OMP_WAIT_POLICY=passive
+# (no spin) pays a futex wake-up at each of a step's fork/joins and barriers instead, ~90 / 30 us
+# on this VM (BM_MachineCeiling) against ~5 / 2 us spinning. A short spin gets the common case
+# (the partner arrives within microseconds) without the long burn: N = 20 000, 2 threads, 1000
+# steps, interleaved x3 at load 6: wall 7.2 / 8.5 / 7.9 s against 8.4 / 8.7 / 8.5 s passive, same CPU
+# time. An OMP_WAIT_POLICY or GOMP_SPINCOUNT set by the caller wins.
+if [ -z "${OMP_WAIT_POLICY:-}" ]; then export GOMP_SPINCOUNT=${GOMP_SPINCOUNT:-10000}; fi
+# With the kernel's autogroup scheduling (on in this VM) `nice` only ranks processes of the same
+# session: against other sessions' jobs a timing run gets an equal share whatever its nice value.
+# SESSION_NICE=-10 sets this session's autogroup nice for the run (root; restored at exit).
+if [ -n "${SESSION_NICE:-}" ] && [ -w /proc/$$/autogroup ]; then
+  old_nice=$(sed -n 's/.*nice \(-*[0-9]*\).*/\1/p' /proc/$$/autogroup)
+  echo "$SESSION_NICE" > /proc/$$/autogroup
+  trap 'echo "$old_nice" > /proc/$$/autogroup' EXIT
+fi
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${BUILD:-$root/build-dem}
 peers=${PEERS:-/work/shared/peers/dem}
+doc=${DOC:-$root/docs/dem.md}
 runs=$build/peer-runs
 out=$runs/bench
 mkdir -p "$out" "$runs/init"
@@ -39,24 +55,40 @@ for n in $sizes; do
   [ -f "$runs/init/init_N$n.csv" ] || PEER_RUNS=$runs python3 "$peers/gen_assembly.py" -n "$n" >/dev/null
 done
 
-# Per N: grainpack on the peer scene (time loop only, as LIGGGHTS' "loop time"), then LIGGGHTS
-# on the same assembly and deck (1 rank) right after it, so that both see the same machine load.
-# LIGGGHTS' CPU time is measured with /usr/bin/time around the whole process, once with 4209
-# steps and once with 0 (start-up: reading, setup, final dump); the difference is its loop.
-rm -f "$out"/peer_N*.json
+# Per N and repeat: grainpack on the peer scene (time loop only, as LIGGGHTS' "loop time"), then
+# LIGGGHTS on the same assembly and deck (1 rank) right after it, so that both see the same
+# machine load. LIGGGHTS' CPU time is measured with /usr/bin/time around the whole process, once
+# with 4209 steps and once with 0 (start-up: reading, setup, final dump); the difference is its
+# loop. The N = 1000 runs last under a second each, where one run's figure moved by 30 % between
+# sessions (0.89x vs 1.18x): they are repeated (and N = 5000), interleaved, and the tables give
+# medians and the paired ratios' range. A discarded warm-up run of each code goes first (the first
+# process of the script pays for cold page cache and libraries).
+rm -f "$out"/peer_N*.json "$out"/liggghts_N*.time "$out"/liggghts_N*.log
+DEM_PEER_INIT=$runs/init DEM_BENCH_OUT=$out/warmup DEM_STEPS=200 "$build/bench/bench_dem_deposition" \
+  --benchmark_filter="BM_PeerScene/N:1000/threads:1/friction:1" >/dev/null
+W1=$(sed -n 's/.*"W": \([0-9.]*\),.*/\1/p' "$runs/init/init_N1000.json")
+if command -v liggghts >/dev/null 2>&1; then
+  liggghts -in "$peers/liggghts/in.deposit" -var data "$runs/init/init_N1000.data" -var steps 200 -var W "$W1" \
+    -var dump "$out/warmup.dump" -log "$out/warmup.log" -screen none
+fi
 for n in $sizes; do
-  DEM_PEER_INIT=$runs/init DEM_BENCH_OUT=$out "$build/bench/bench_dem_deposition" \
-    --benchmark_filter="BM_PeerScene/N:$n/" --benchmark_format=json --benchmark_out="$out/peer_N$n.json" >/dev/null
-  if command -v liggghts >/dev/null 2>&1; then
-    W=$(sed -n 's/.*"W": \([0-9.]*\),.*/\1/p' "$runs/init/init_N$n.json")
-    for steps in 4209 0; do
-      tag=N$n; [ "$steps" = 0 ] && tag=N${n}_start
-      /usr/bin/time -f "%U %S %e" -o "$out/liggghts_$tag.time" \
-        liggghts -in "$peers/liggghts/in.deposit" -var data "$runs/init/init_N$n.data" -var steps $steps -var W "$W" \
-        -var dump "$out/liggghts_$tag.dump" -log "$out/liggghts_$tag.log" -screen none
-    done
-  fi
+  case $n in 1000) reps=${REPEATS_1000:-5} ;; 5000) reps=${REPEATS_5000:-3} ;; *) reps=${REPEATS_20000:-1} ;; esac
+  for r in $(seq "$reps"); do
+    DEM_PEER_INIT=$runs/init DEM_BENCH_OUT=$out "$build/bench/bench_dem_deposition" \
+      --benchmark_filter="BM_PeerScene/N:$n/" --benchmark_format=json --benchmark_out="$out/peer_N${n}_r$r.json" >/dev/null
+    if command -v liggghts >/dev/null 2>&1; then
+      W=$(sed -n 's/.*"W": \([0-9.]*\),.*/\1/p' "$runs/init/init_N$n.json")
+      for steps in 4209 0; do
+        tag=N${n}_r$r; dump=N$n; [ "$steps" = 0 ] && tag=N${n}_start_r$r && dump=N${n}_start
+        /usr/bin/time -f "%U %S %e" -o "$out/liggghts_$tag.time" \
+          liggghts -in "$peers/liggghts/in.deposit" -var data "$runs/init/init_N$n.data" -var steps $steps -var W "$W" \
+          -var dump "$out/liggghts_$dump.dump" -log "$out/liggghts_$tag.log" -screen none
+      done
+    fi
+  done
 done
+"$build/bench/bench_dem_deposition" --benchmark_filter='BM_MachineCeiling' \
+  --benchmark_format=json --benchmark_out="$out/machine.json" >/dev/null
 "$build/bench/bench_dem_deposition" --benchmark_filter='BM_ShapeCost|BM_SafetyFactor' \
   --benchmark_format=json --benchmark_out="$out/other.json" >/dev/null
 # The shape costs again at 1000 particles (medium and full): a larger bed, more contacts per
@@ -68,15 +100,21 @@ if [ "$mode" != quick ]; then
 fi
 fi
 
-python3 - "$out" "$runs/init" "$peers" "$root/docs/dem.md" "$mode" <<'PY'
-import json, os, re, subprocess, sys, datetime, platform
+python3 - "$out" "$runs/init" "$peers" "$doc" "$mode" <<'PY'
+import json, os, re, subprocess, sys, datetime, platform, statistics
 out, init, peers, doc, mode = sys.argv[1:]
 def load(f):
     with open(f) as h: return json.load(h)
 import glob
-peer = {"benchmarks": []}
-for f in sorted(glob.glob(os.path.join(out, "peer_N*.json")), key=lambda f: int(re.findall(r"N(\d+)", f)[-1])):
-    peer["benchmarks"] += load(f)["benchmarks"]
+# Runs per (N, threads, friction), in repeat order; repeat r of grainpack pairs with LIGGGHTS' r.
+runs_of = {}
+for f in glob.glob(os.path.join(out, "peer_N*_r*.json")):
+    rep = int(re.findall(r"_r(\d+)\.json$", f)[0])
+    for b in load(f)["benchmarks"]:
+        runs_of.setdefault(b["name"], []).append((rep, b))
+def order(name):
+    m = re.match(r"BM_PeerScene/N:(\d+)/threads:(\d+)/friction:(\d)", name)
+    return (int(m.group(1)), -int(m.group(3)), int(m.group(2))) if m else (0, 0, 0)
 other = load(os.path.join(out, "other.json"))
 def analyze(path, W, N):
     r = subprocess.run([sys.executable, os.path.join(peers, "analyze.py"), path, "--W", str(W), "--N0", str(N)],
@@ -95,9 +133,13 @@ def proc_cpu(f):
     if not os.path.exists(f): return None
     u, s, e = open(f).read().split()[-3:]
     return float(u) + float(s)
-def lig_loop_cpu(n):
-    a, b = proc_cpu(os.path.join(out, "liggghts_N%d.time" % n)), proc_cpu(os.path.join(out, "liggghts_N%d_start.time" % n))
+def lig_loop_cpu(n, r):
+    a = proc_cpu(os.path.join(out, "liggghts_N%d_r%d.time" % (n, r)))
+    b = proc_cpu(os.path.join(out, "liggghts_N%d_start_r%d.time" % (n, r)))
     return a - b if a is not None and b is not None and a > b else None
+def med(v):
+    v = [x for x in v if x]
+    return statistics.median(v) if v else None
 cpu = "unknown"
 try:
     cpu = [l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")][0]
@@ -108,52 +150,77 @@ L.append("Generated by `scripts/bench-dem.sh %s` on %s (%s, %d cores, %s), %s UT
          % (mode, platform.node(), cpu, os.cpu_count(), platform.platform(), datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M")))
 L.append("The machine is shared; load average when the tables were written: %.1f / %.1f / %.1f (1/5/15 min) "
          "on 2 cores, so every timing below carries that contention (LIGGGHTS ran right after grainpack for each N, "
-         "under the same load, all under `nice -n -10`). Wall-clock rates then mostly measure how much of a core "
+         "under the same load, all under `nice -n -10`%s). Wall-clock rates then mostly measure how much of a core "
          "the scheduler gave each process; the **CPU-time rates** (CPU seconds of the time loop: grainpack "
          "`CLOCK_PROCESS_CPUTIME_ID` around `DemSystem::step`, LIGGGHTS `/usr/bin/time` user+system of a "
          "4209-step run minus a 0-step run) are the comparable figures. Contention inflates CPU time too "
-         "(shared caches and memory bandwidth), for both codes alike.\n" % os.getloadavg())
+         "(shared caches and memory bandwidth), for both codes alike.\n" % (os.getloadavg() + (
+             ", session autogroup nice %s" % os.environ["SESSION_NICE"] if os.environ.get("SESSION_NICE") else
+             "; with autogroup scheduling nice ranks only within a session",)))
 L.append("## Peer scene (../shared/peers/dem.md): same assembly, material, dt = 3.5639e-3 s, 4209 steps\n")
 L.append("Particle-steps/s over the time loop (grainpack: `DemSystem::step`; LIGGGHTS: its `Loop time`). "
          "phi_clip and CN from the peers' `analyze.py` on both final states. The LIGGGHTS columns are always its "
          "frictional run (the peer deck); the frictionless grainpack row shows what switching friction off saves.\n")
-L.append("| N | threads | friction | grainpack p-steps/CPU-s | LIGGGHTS p-steps/CPU-s | ratio (CPU) | grainpack p-steps/s wall | LIGGGHTS p-steps/s wall | ratio (wall) | phi_clip gp / LIG | CN gp / LIG | forces / neighbour / integrate s (wall) |")
-L.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
+L.append("With several runs per N (interleaved: grainpack, then LIGGGHTS, per repeat) the rates are medians, "
+         "the ratios the median of the per-repeat ratios with their range in brackets.\n")
+L.append("| N | threads | friction | runs | grainpack p-steps/CPU-s | LIGGGHTS p-steps/CPU-s | ratio (CPU) | grainpack p-steps/s wall | LIGGGHTS p-steps/s wall | ratio (wall) | phi_clip gp / LIG | CN gp / LIG | forces / neighbour / integrate s (wall) |")
+L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 wall1 = {}
-for b in peer["benchmarks"]:
-    if b.get("error_occurred"): 
-        L.append("| %s | error: %s |" % (b["name"], b.get("error_message", ""))); continue
-    m = re.match(r"BM_PeerScene/N:(\d+)/threads:(\d+)/friction:(\d)", b["name"])
-    n, t, fr = int(m.group(1)), int(m.group(2)), int(m.group(3))
+def g(d, k):
+    v = d.get(k); return "%.3f" % v if isinstance(v, (int, float)) else "-"
+def s3(v): return "%.3g" % v if v else "-"
+def ratio(pairs):
+    q = sorted(a / b for a, b in pairs if a and b)
+    if not q: return "-"
+    if len(q) == 1: return "%.2f" % q[0]
+    return "%.2f (%.2f-%.2f)" % (statistics.median(q), q[0], q[-1])
+lig_cache = {}
+for name in sorted(runs_of, key=order):
+    reps = sorted(runs_of[name], key=lambda x: x[0])
+    bad = [b for _, b in reps if b.get("error_occurred")]
+    if bad:
+        L.append("| %s | error: %s |" % (name, bad[0].get("error_message", ""))); continue
+    n, fr, t = order(name); fr = -fr
     W = json.load(open(os.path.join(init, "init_N%d.json" % n)))["W"]
     gp = analyze(os.path.join(out, "grainpack_N%d_t%d%s.csv" % (n, t, "" if fr else "_frictionless")), W, n)
-    lrate, lcpu, lig = None, None, {}
-    loop = lig_loop(os.path.join(out, "liggghts_N%d.log" % n))
-    if loop: lrate = n * 4209 / loop
-    lc = lig_loop_cpu(n)
-    if lc: lcpu = n * 4209 / lc
-    ld = os.path.join(out, "liggghts_N%d.dump" % n)
-    if os.path.exists(ld): lig = analyze(ld, W, n)
-    rate = b["particle_steps_per_s"]
-    crate = b.get("particle_steps_per_cpu_s")
-    if fr: wall1[(n, t)] = b.get("wall_s")
-    def g(d, k):
-        v = d.get(k); return "%.3f" % v if isinstance(v, (int, float)) else "-"
-    def r(a, b): return "%.2f" % (a / b) if a and b else "-"
-    def s3(v): return "%.3g" % v if v else "-"
-    L.append("| %d | %d | %s | %s | %s | %s | %.3g | %s | %s | %s / %s | %s / %s | %.1f / %.1f / %.1f |" % (
-        n, t, "yes" if fr else "no", s3(crate), s3(lcpu), r(crate, lcpu) if t == 1 else "-", rate, s3(lrate), r(rate, lrate),
-        g(gp, "phi_clip"), g(lig, "phi_clip"), g(gp, "CN"), g(lig, "CN"), b["forces_s"], b["neighbour_s"], b["integrate_s"]))
+    if n not in lig_cache:
+        ld = os.path.join(out, "liggghts_N%d.dump" % n)
+        lig_cache[n] = analyze(ld, W, n) if os.path.exists(ld) else {}
+    lig = lig_cache[n]
+    rows = []  # per repeat: (gp cpu rate, lig cpu rate, gp wall rate, lig wall rate)
+    for r, b in reps:
+        loop = lig_loop(os.path.join(out, "liggghts_N%d_r%d.log" % (n, r)))
+        lc = lig_loop_cpu(n, r)
+        rows.append((b.get("particle_steps_per_cpu_s"), n * 4209 / lc if lc else None,
+                     b["particle_steps_per_s"], n * 4209 / loop if loop else None))
+    crate, lcpu, rate, lrate = (med([x[k] for x in rows]) for k in range(4))
+    if fr: wall1[(n, t)] = med([b.get("wall_s") for _, b in reps])
+    fs, ns, its = (med([b[k] for _, b in reps]) or 0.0 for k in ("forces_s", "neighbour_s", "integrate_s"))
+    L.append("| %d | %d | %s | %d | %s | %s | %s | %s | %s | %s | %s / %s | %s / %s | %.1f / %.1f / %.1f |" % (
+        n, t, "yes" if fr else "no", len(reps), s3(crate), s3(lcpu), ratio([(x[0], x[1]) for x in rows]) if t == 1 else "-",
+        s3(rate), s3(lrate), ratio([(x[2], x[3]) for x in rows]),
+        g(gp, "phi_clip"), g(lig, "phi_clip"), g(gp, "CN"), g(lig, "CN"), fs, ns, its))
 L.append("")
 L.append("CPU-time ratios are given for one thread only (with two threads the CPU time is the sum over both). "
-         "Two threads vs one (frictional, wall-clock speed-up of the time loop; meaningful only when the second "
-         "core was free, see the load above):\n")
+         "Two threads vs one (frictional, wall-clock speed-up of the time loop, medians; meaningful only when the "
+         "second core was free, see the load above and the machine's own ceiling below):\n")
 L.append("| N | wall 1 thread s | wall 2 threads s | speed-up |")
 L.append("|---|---|---|---|")
 for (n, t), w in sorted(wall1.items()):
     if t == 2 and (n, 1) in wall1 and w:
         L.append("| %d | %.1f | %.1f | %.2f |" % (n, wall1[(n, 1)], w, wall1[(n, 1)] / w))
 L.append("")
+mf = os.path.join(out, "machine.json")
+if os.path.exists(mf):
+    mb = [b for b in load(mf)["benchmarks"] if b["name"].startswith("BM_MachineCeiling")]
+    if mb:
+        b = mb[0]
+        L.append("What two threads can give on this machine at the time of the run (`BM_MachineCeiling`, no DEM code): "
+                 "a compute-only loop (registers, no memory traffic, no synchronisation) ran **%.2fx** faster on two "
+                 "threads than on one (2.00 on two free cores); an OpenMP fork/join cost %.1f us and a barrier %.1f us "
+                 "(wait policy of the run: %s). A DEM step has one fork/join and two barriers.\n"
+                 % (b["compute_speedup_2"], b["fork_join_us"], b["barrier_us"],
+                    os.environ.get("OMP_WAIT_POLICY") or "GOMP_SPINCOUNT=%s" % os.environ.get("GOMP_SPINCOUNT", "default")))
 def shape_table(bench, count):
     L.append("## Cost per shape (%s particles of the spec sizes, the first 2 s of a deposition, E = 1e7 Pa)\n" % count)
     L.append("Non-spherical pairs whose bounding spheres overlap are first tested for separation along their "
