@@ -117,15 +117,41 @@ void BM_Rest(benchmark::State& state) {
   obs.run_on = env_number("REST_RUN_ON", 10.0);
   const double trace = env_number("REST_TRACE", 0.0);  // > 0: a stderr line every `trace` s
   double next_trace = 0.0;
+  std::unordered_map<std::int64_t, Eigen::Vector3d> caged_since;  // trace: first position of a caged mover
   obs.check = [&](const RestCheck& ck, const DemSystem& sys) {
     if (trace > 0.0 && ck.time >= next_trace) {
       next_trace = ck.time + trace;
       std::fprintf(stderr, "%s N=%zu seed=%llu t=%.2f KE=%.2e vmax=%.3f moving=%zu caged=%zu bedKE=%.2e drift=%.3g win=%.2f rat=%zu:",
                    shape, count, static_cast<unsigned long long>(seed), ck.time, ck.kinetic_ratio, ck.max_speed,
                    ck.moving, ck.moving_caged, ck.bed_kinetic_ratio, ck.drift_ratio, ck.window_start, ck.rattlers);
-      for (const MovingGrain& m : moving_grains(sys, column, 0.01 * std::sqrt(9.81 * 1.0), 9.81, 4))
-        std::fprintf(stderr, " [h %.2f c %d+%d%s v %.3f w %.3f]", m.height, m.particle_contacts, m.wall_contacts,
-                     m.on_floor ? "F" : "", m.speed, m.spin);
+      std::fprintf(stderr, " union=%zu floor=%zu/%zu why=%s:", ck.left_out_union, ck.floor_rattlers,
+                   ck.floor_rattlers_allowed, ck.why[0] ? ck.why : "quiet");
+      const std::vector<ContactRecord> contacts = sys.contacts();
+      // The 4 fastest moving grains, then any other moving grain with more than 2 contacts (caged).
+      int shown = 0;
+      for (const MovingGrain& m : moving_grains(sys, column, 0.01 * std::sqrt(9.81 * 1.0), 9.81, column.size())) {
+        const bool caged = m.particle_contacts + m.wall_contacts > 2;
+        if (shown++ >= 4 && !caged) continue;
+        std::fprintf(stderr, " [id %lld h %.2f c %d+%d%s v %.3f w %.3f", static_cast<long long>(m.id), m.height,
+                     m.particle_contacts, m.wall_contacts, m.on_floor ? "F" : "", m.speed, m.spin);
+        if (caged) {
+          // Displacement since it was first seen moving caged / r: in place (vibrating) or creeping.
+          const auto first = caged_since.emplace(m.id, sys.centroid(std::size_t(m.id))).first->second;
+          std::fprintf(stderr, " d %.4f", (sys.centroid(std::size_t(m.id)) - first).norm() /
+                                               column.shapes[std::size_t(m.id)].max_semi_axis());
+          // Where its contacts sit on the body: shape-frame point / r (half-dome: z = 0 is the
+          // seam between dome and base, -0.4 the base pole), and the normal force.
+          for (const ContactRecord& c : contacts) {
+            if (c.id_a != m.id && c.id_b != m.id) continue;
+            const std::size_t i = std::size_t(m.id);  // ids are 0..N-1 in make_assembly
+            const Pose pose = sys.pose(i);
+            const Eigen::Vector3d pb = pose.orientation.conjugate() * (c.point - pose.position);
+            std::fprintf(stderr, " {%s z %.3f F %.3g}", c.wall >= 0 ? "W" : "P",
+                         pb.z() / column.shapes[i].max_semi_axis(), c.normal_force);
+          }
+        }
+        std::fprintf(stderr, "]");
+      }
       std::fprintf(stderr, "\n");
     }
     if (std::isnan(t_all) && ck.all_quiet && prev_quiet) {

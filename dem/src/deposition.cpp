@@ -362,6 +362,8 @@ nlohmann::json rest_outcome_to_json(const RestOutcome& o) {
           {"speed_threshold", o.speed_threshold},
           {"rattlers_allowed", o.rattlers_allowed},
           {"rattlers", o.rattlers},
+          {"floor_rattlers", o.floor_rattlers},
+          {"floor_rattlers_allowed", o.floor_rattlers_allowed},
           {"moving_at_end", o.moving},
           {"bed_kinetic_ratio", o.bed_kinetic_ratio},
           {"drift_over_r", o.drift_ratio},
@@ -429,6 +431,7 @@ DepositionResult run_deposition(const DemScene& scene, const Packing& initial, c
   std::vector<Eigen::Vector3d> x0(n);
   std::vector<char> left_out(n, 0), candidate(n, 0);
   std::size_t left_count = 0;
+  std::size_t left_floor = 0;  // of those, floor rattlers (classified when first left out)
   Kinetics kin;
   bool at_rest = false;
   double rest_at = 0.0;  // simulated time of the check at which the criterion held
@@ -486,25 +489,59 @@ DepositionResult run_deposition(const DemScene& scene, const Packing& initial, c
       candidates += cand ? 1 : 0;
     }
     ck.moving = moving;
+    // Contacts of the candidates (one inspection pass, only when some grain moves or drifted).
+    ContactCounts cc;
+    const bool counted = moving > 0 || candidates > 0;
+    if (counted) cc = count_contacts(sys, initial);
+    // A floor rattler: touches the floor and at most rattler_contacts bodies in all (a grain lying
+    // on the floor that rocks, rolls or spins there, free of the bed but for one touch). Rocking on
+    // a curved face rolls without slip, which the Hertz-Mindlin + Coulomb law does not dissipate
+    // (tests/dem/test_rest_rocking.cpp: a rocking half-dome keeps 99.5 % of its energy over
+    // 10 s), so flat grains leave more of them than the 2 % bound: they have their own bound,
+    // floor_rattler_fraction of the grains touching the floor.
+    auto floor_free = [&](std::size_t i) {
+      return counted && cc.floor[i] && cc.particles[i] + cc.walls[i] <= rc.rattler_contacts;
+    };
+    std::size_t floor_allowed = 0;
+    if (counted && n >= 20) {
+      std::size_t on_floor = 0;
+      for (std::size_t i = 0; i < n; ++i) on_floor += cc.floor[i] ? 1 : 0;
+      floor_allowed = std::size_t(std::floor(rc.floor_rattler_fraction * double(on_floor)));
+    }
+    std::size_t cand_floor = 0;
+    for (std::size_t i = 0; i < n; ++i) cand_floor += candidate[i] && floor_free(i) ? 1 : 0;
     const std::size_t union_count = (window_open ? left_count : 0) + candidates;
-    bool instant = union_count <= allowed;  // quiet at this check, rattlers aside
-    bool restart = false;                   // quiet now, but too many grains drifted: restart
+    const std::size_t union_floor = (window_open ? left_floor : 0) + cand_floor;
+    ck.left_out_union = union_count;
+    ck.floor_rattlers = union_floor;
+    ck.floor_rattlers_allowed = floor_allowed;
+    // Quiet at this check, rattlers aside: all of them within the 2 % bound, or the floor rattlers
+    // within theirs and the others within the 2 % bound (never stricter than the first alone).
+    auto within = [&](std::size_t all, std::size_t on_floor_free) {
+      return all <= allowed || (on_floor_free <= floor_allowed && all - on_floor_free <= allowed);
+    };
+    bool instant = within(union_count, union_floor);
+    bool restart = false;  // quiet now, but too many grains drifted: restart
     if (!instant && window_open) {
       // Too many left out over the window: is it quiet if the window restarts here?
-      std::size_t now_moving = 0;
-      for (std::size_t i = 0; i < n; ++i) now_moving += kin.speed[i] >= v_rest ? 1 : 0;
-      if (now_moving <= allowed) {
+      std::size_t now_moving = 0, now_floor = 0;
+      for (std::size_t i = 0; i < n; ++i)
+        if (kin.speed[i] >= v_rest) {
+          ++now_moving;
+          now_floor += floor_free(i) ? 1 : 0;
+        }
+      if (within(now_moving, now_floor)) {
         instant = true;
         restart = true;
         for (std::size_t i = 0; i < n; ++i) candidate[i] = char(kin.speed[i] >= v_rest);
       }
     }
+    if (!instant) ck.why = "too_many";
     if (instant && moving > 0) {
-      // Only the few moving grains need their contacts: one inspection pass, rarely.
-      const ContactCounts cc = count_contacts(sys, initial);
       for (std::size_t i = 0; i < n; ++i)
         if (kin.speed[i] >= v_rest && cc.particles[i] + cc.walls[i] > rc.rattler_contacts) ++ck.moving_caged;
       instant = ck.moving_caged == 0;
+      if (!instant) ck.why = "caged";
     }
     ck.drift_ratio = drift;
     double bed_ratio = 0.0, bed_speed = 0.0;
@@ -518,23 +555,30 @@ DepositionResult run_deposition(const DemScene& scene, const Packing& initial, c
     bed_ratio = bed_n ? bed_ratio / double(bed_n) : 0.0;
     ck.bed_kinetic_ratio = bed_ratio;
     ck.bed_max_speed = bed_speed;
+    if (instant && bed_n == 0) ck.why = "empty";
+    else if (instant && !(bed_ratio < rc.kinetic_ratio)) ck.why = "bed_kinetic";
+    else if (instant && !(bed_speed < v_rest)) ck.why = "bed_speed";
     instant = instant && bed_n > 0 && bed_ratio < rc.kinetic_ratio && bed_speed < v_rest;
     if (instant && window_open && !restart) {
       for (std::size_t i = 0; i < n; ++i) left_out[i] = char(left_out[i] || candidate[i]);
       left_count = union_count;
+      left_floor = union_floor;
     } else if (instant) {
       // Open (or restart, after too many grains drifted) the window at this check.
       window_open = true;
       window_start = sys.time();
       left_count = 0;
+      left_floor = 0;
       for (std::size_t i = 0; i < n; ++i) {
         x0[i] = sys.centroid(i);
         left_out[i] = char(kin.speed[i] >= v_rest);
         left_count += std::size_t(left_out[i]);
+        left_floor += left_out[i] && floor_free(i) ? 1 : 0;
       }
     } else {
       window_open = false;
       left_count = 0;
+      left_floor = 0;
     }
     ck.bed_quiet = instant && window_open;
     ck.rattlers = window_open ? left_count : 0;
@@ -555,6 +599,8 @@ DepositionResult run_deposition(const DemScene& scene, const Packing& initial, c
         ck.rest_reached = true;
         rest_at = sys.time();
         outcome.rattlers = robust ? left_count : 0;
+        outcome.floor_rattlers = robust ? left_floor : 0;
+        outcome.floor_rattlers_allowed = robust ? ck.floor_rattlers_allowed : 0;
         outcome.bed_kinetic_ratio = robust ? ck.bed_kinetic_ratio : ck.kinetic_ratio;
         outcome.drift_ratio = ck.drift_ratio;
       }
@@ -573,6 +619,8 @@ DepositionResult run_deposition(const DemScene& scene, const Packing& initial, c
   }
   if (!at_rest) {
     outcome.rattlers = last_check.rattlers;
+    outcome.floor_rattlers = last_check.floor_rattlers;
+    outcome.floor_rattlers_allowed = last_check.floor_rattlers_allowed;
     outcome.bed_kinetic_ratio = last_check.bed_kinetic_ratio;
     outcome.drift_ratio = last_check.drift_ratio;
   }

@@ -71,6 +71,8 @@ void DemScene::validate() const {
   require(rest.rattler_fraction >= 0.0 && rest.rattler_fraction <= 0.1, "rest.rattler_fraction", "must be in [0, 0.1]");
   require(rest.window >= 0.0 && std::isfinite(rest.window), "rest.window", "must be >= 0 (units of sqrt(r/g))");
   require(rest.displacement_ratio > 0.0, "rest.displacement_ratio", "must be > 0");
+  require(rest.floor_rattler_fraction >= 0.0 && rest.floor_rattler_fraction <= 0.5, "rest.floor_rattler_fraction",
+          "must be in [0, 0.5]");
   require(accuracy.safety_factor > 0.0 && accuracy.safety_factor <= accuracy.max_safety_factor,
           "accuracy.safety_factor", "must be in (0, accuracy.max_safety_factor]");
   require(accuracy.max_safety_factor > 0.0 && accuracy.max_safety_factor <= 1.0, "accuracy.max_safety_factor",
@@ -189,6 +191,7 @@ DemScene read_dem_scene(const std::filesystem::path& file) {
     s.rest.rattler_fraction = p->number("rattler_fraction", s.rest.rattler_fraction, 0.0, 0.1);
     s.rest.window = p->number("window", s.rest.window, 0.0, 1e6);
     s.rest.displacement_ratio = p->number("displacement_ratio", s.rest.displacement_ratio, 1e-12, 10.0);
+    s.rest.floor_rattler_fraction = p->number("floor_rattler_fraction", s.rest.floor_rattler_fraction, 0.0, 0.5);
     p->finish();
   }
   if (auto p = r.optional_object("accuracy")) {
@@ -268,7 +271,8 @@ nlohmann::json dem_scene_to_json(const DemScene& s) {
                {"rattler_contacts", s.rest.rattler_contacts},
                {"rattler_fraction", s.rest.rattler_fraction},
                {"window", s.rest.window},
-               {"displacement_ratio", s.rest.displacement_ratio}};
+               {"displacement_ratio", s.rest.displacement_ratio},
+               {"floor_rattler_fraction", s.rest.floor_rattler_fraction}};
   j["accuracy"] = {{"safety_factor", s.accuracy.safety_factor},
                    {"max_safety_factor", s.accuracy.max_safety_factor},
                    {"curvature_limit", s.accuracy.curvature_limit},

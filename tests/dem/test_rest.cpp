@@ -135,12 +135,15 @@ TEST(DemRest, SlowRollerBelowTheRestSpeedIsLeftOutByItsDrift) {
 
 TEST(DemRest, TwoFreeGrainsAreMoreThanTheRattlerBoundAllows) {
   // 42 grains allow max(floor(0.02 x 42), 1) = 1 rattler: a second roller keeps the run going.
+  // (Both roll on the floor: with the floor-rattler class, floor(0.25 x 27) = 6 of them would be
+  // left out, so it is switched off here; test_rest_rocking.cpp tests that class.)
   RollerBed b = roller_bed();
   const std::size_t second = b.packing.size();
   b.packing.add(1000, "sphere", PolyEllipsoid::sphere(kR),
                 Pose(Vector3d(9.5 * 2 * kR, 9.5 * 2 * kR, kR), Eigen::Quaterniond::Identity()));
   DemScene s = roller_scene(DemRestCriterion::Mode::rattlers);
   s.rest.max_time = 0.5;
+  s.rest.floor_rattler_fraction = 0.0;
   DepositionObserver obs = rolling_start(b.roller);
   obs.prepare = [first = b.roller, second](DemSystem& sys) {
     const double v0 = 0.2 * std::sqrt(9.81 * kR);
@@ -245,6 +248,7 @@ TEST(DemRest, SceneKeysRoundTripAndAreValidated) {
   s.rest.rattler_fraction = 0.005;
   s.rest.window = 7.5;
   s.rest.displacement_ratio = 0.02;
+  s.rest.floor_rattler_fraction = 0.1;
   std::ofstream(dir / "a.json") << dem_scene_to_json(s).dump(1);
   const DemScene back = read_dem_scene(dir / "a.json");
   EXPECT_EQ(back.rest.mode, DemRestCriterion::Mode::all);
@@ -252,6 +256,7 @@ TEST(DemRest, SceneKeysRoundTripAndAreValidated) {
   EXPECT_EQ(back.rest.rattler_fraction, 0.005);
   EXPECT_EQ(back.rest.window, 7.5);
   EXPECT_EQ(back.rest.displacement_ratio, 0.02);
+  EXPECT_EQ(back.rest.floor_rattler_fraction, 0.1);
   EXPECT_EQ(DemScene{}.rest.mode, DemRestCriterion::Mode::rattlers);  // the default
   nlohmann::json j = dem_scene_to_json(s);
   j["rest"]["mode"] = "some";

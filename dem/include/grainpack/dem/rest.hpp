@@ -42,6 +42,15 @@ struct RestCheck {
   bool all_quiet = false;          ///< mode `all` holds at this check (single-check part)
   bool bed_quiet = false;          ///< mode `rattlers` holds at this check (window may be short)
   bool rest_reached = false;       ///< the scene's criterion held for the first time at this check
+  /// Mode rattlers: grains left out over the window if it went on (union with this check's).
+  std::size_t left_out_union = 0;
+  std::size_t floor_rattlers = 0;          ///< of those, floor rattlers (DemRestCriterion)
+  std::size_t floor_rattlers_allowed = 0;  ///< floor(floor_rattler_fraction x grains on the floor)
+  /// Mode rattlers: which condition closed (or kept closed) the window at this check: "" (quiet),
+  /// "too_many" (more grains left out than allowed, even if the window restarted here),
+  /// "caged" (a moving grain touches more than rattler_contacts bodies), "bed_kinetic" or
+  /// "bed_speed" (the bed's bounds), "empty" (no grain left in the bed). For traces.
+  const char* why = "";
 };
 
 /// How the deposition ended.
@@ -56,6 +65,8 @@ struct RestOutcome {
   double speed_threshold = 0.0;      ///< v_rest, m/s
   std::size_t rattlers_allowed = 0;
   std::size_t rattlers = 0;          ///< grains left out as rattlers (window at the end)
+  std::size_t floor_rattlers = 0;    ///< of those, floor rattlers (DemRestCriterion::floor_rattler_fraction)
+  std::size_t floor_rattlers_allowed = 0;  ///< their bound at that check
   std::size_t moving = 0;            ///< grains with s_i >= v_rest at the end
   double bed_kinetic_ratio = 0.0;    ///< at the end, without the rattlers
   double drift_ratio = 0.0;          ///< over the last window

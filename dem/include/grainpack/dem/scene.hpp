@@ -77,6 +77,10 @@ struct DemRestCriterion {
   double rattler_fraction = 0.02;    ///< most rattlers left out, fraction of N (at least 1)
   double window = 5.0;               ///< quiet window, units of sqrt(r_mean / g) (mode rattlers)
   double displacement_ratio = 0.01;  ///< largest drift of a bed grain over the window / r_i
+  /// Floor rattlers (left-out grains that touch the floor and at most rattler_contacts bodies in
+  /// all: flat grains rocking on the floor) may instead be up to this fraction of the grains
+  /// touching the floor, the other rattlers still within rattler_fraction of N. 0 = no such class.
+  double floor_rattler_fraction = 0.25;
 };
 
 /// Accuracy knobs of the DEM in one place (STYLE 9).
