@@ -141,7 +141,8 @@ int run_one(int argc, char** argv) {
                       {"contact_iterations", r.contact_counters.iterations},
                       {"rejected_previous_normal", r.rejected_previous_normal},
                       {"rejected_centre_line", r.rejected_centre_line},
-                      {"solver_separated", r.solver_separated}};
+                      {"solver_separated", r.solver_separated},
+                      {"candidate_pairs", r.candidate_pairs}};
   std::cout << j.dump() << std::endl;
   return 0;
 }

@@ -108,17 +108,21 @@ Stats fixed_order_stats(const std::vector<double>& rel, std::size_t n, std::vect
   return total;
 }
 
+// The move data of an overlapping pair, written in the sweep that reads it (so never initialised).
 struct PairSlot {
-  Eigen::Vector3d delta = Eigen::Vector3d::Zero();  // witness_j - witness_i
-  Eigen::Vector3d d_i = Eigen::Vector3d::Zero();    // witness_i - centroid_i
-  Eigen::Vector3d d_j = Eigen::Vector3d::Zero();    // witness_j - centroid_j (image)
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // warm start (from i to j)
+  Eigen::Vector3d delta;  // witness_j - witness_i
+  Eigen::Vector3d d_i;    // witness_i - centroid_i
+  Eigen::Vector3d d_j;    // witness_j - centroid_j (image)
+};
+// The warm start of a pair, carried over from one candidate list to the next.
+struct PairNormal {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // from i to j
   bool has_normal = false;
 };
-// A pair's slot is written only when its bounding spheres overlap; whether it overlaps is
-// pair_rel[k] > 0 and its periodic image is in a compact array of its own, so the per-pair work
-// of a sweep over the whole Verlet list (~4x more pairs for the elongated presets than for
-// spheres) touches a few bytes per pair, not a 100-byte slot.
+// A pair's slot and normal are touched only when its bounding spheres overlap; whether it overlaps
+// is a byte of its own (and pair_rel[k] > 0), its periodic image is in a compact array, and each
+// adjacency entry holds the partner's index, so the per-pair work of a sweep over the whole Verlet
+// list (~3x more pairs for the elongated presets than for spheres) touches a few bytes per pair.
 
 struct WallSlot {
   Eigen::Vector3d delta = Eigen::Vector3d::Zero();
@@ -391,11 +395,14 @@ McResult run_mc(Packing& packing, const McOptions& o) {
   auto search = make_cell_hierarchy_search();
   search->set_threads(threads);
   std::vector<CandidatePair> pairs, old_pairs;
-  std::vector<PairSlot> slots, old_slots;
+  std::vector<PairSlot> slots;
+  std::vector<PairNormal> normals, old_normals;
   std::vector<double> pair_rel;
+  std::vector<unsigned char> overlaps;  // pair_rel[k] > 0, one byte per pair for the moves loop
   std::vector<std::array<std::int8_t, 4>> image;  // periodic image of j per pair, in box lengths
   std::vector<std::uint32_t> adj_start(n + 1, 0);
   std::vector<std::uint32_t> adj;  // pair index << 1 | side (0: particle is i, 1: particle is j)
+  std::vector<std::uint32_t> adj_other;  // the partner of each adjacency entry
   std::vector<Stats> partial;
   bool need_rebuild = true;
   // One counter block per thread, each on its own cache line (they are bumped on every query).
@@ -416,23 +423,25 @@ McResult run_mc(Packing& packing, const McOptions& o) {
     for (std::size_t i = 0; i < n; ++i) sc[i] = sphere_centre(i);
     search->build(sc, rs, dom, margin);
     old_pairs.swap(pairs);
-    old_slots.swap(slots);
+    old_normals.swap(normals);
     search->candidate_pairs(pairs);
-    slots.assign(pairs.size(), PairSlot{});
+    slots.resize(pairs.size());
+    normals.assign(pairs.size(), PairNormal{});
     pair_rel.assign(pairs.size(), 0.0);
+    overlaps.assign(pairs.size(), 0);
     image.assign(pairs.size(), {0, 0, 0, 0});
     const Eigen::Vector3d len = dom.lengths();
     // Carry the warm-start normals over: both lists are sorted by (i, j).
     std::size_t a = 0;
     for (std::size_t k = 0; k < pairs.size(); ++k) {
-      auto& s = slots[k];
+      auto& s = normals[k];
       for (int ax = 0; ax < 3; ++ax)
         image[k][static_cast<std::size_t>(ax)] =
             periodic ? static_cast<std::int8_t>(std::lround(pairs[k].shift[ax] / len[ax])) : std::int8_t{0};
       const auto key = std::make_pair(pairs[k].i, pairs[k].j);
       while (a < old_pairs.size() && std::make_pair(old_pairs[a].i, old_pairs[a].j) < key) ++a;
-      if (a < old_pairs.size() && old_pairs[a].i == pairs[k].i && old_pairs[a].j == pairs[k].j && old_slots[a].has_normal) {
-        s.normal = old_slots[a].normal;
+      if (a < old_pairs.size() && old_pairs[a].i == pairs[k].i && old_pairs[a].j == pairs[k].j && old_normals[a].has_normal) {
+        s.normal = old_normals[a].normal;
         s.has_normal = true;
       }
     }
@@ -444,9 +453,12 @@ McResult run_mc(Packing& packing, const McOptions& o) {
     }
     for (std::size_t i = 1; i <= n; ++i) adj_start[i] += adj_start[i - 1];
     adj.resize(2 * pairs.size());
+    adj_other.resize(2 * pairs.size());
     std::vector<std::uint32_t> fill(adj_start.begin(), adj_start.end() - 1);
     for (std::size_t k = 0; k < pairs.size(); ++k) {
+      adj_other[fill[pairs[k].i]] = pairs[k].j;
       adj[fill[pairs[k].i]++] = static_cast<std::uint32_t>(k << 1);
+      adj_other[fill[pairs[k].j]] = pairs[k].i;
       adj[fill[pairs[k].j]++] = static_cast<std::uint32_t>((k << 1) | 1u);
     }
     sref = sc;
@@ -485,6 +497,7 @@ McResult run_mc(Packing& packing, const McOptions& o) {
     const auto t_narrow = Clock::now();
     const Eigen::Vector3d len = dom.lengths();
     const std::size_t m = pairs.size();
+    res.candidate_pairs += static_cast<std::int64_t>(m);
 #pragma omp parallel num_threads(threads) if (threads > 1)
     {
       int tid = 0;
@@ -505,10 +518,11 @@ McResult run_mc(Packing& packing, const McOptions& o) {
           for (int ax = 0; ax < 3; ++ax) shift[ax] = image[k][static_cast<std::size_t>(ax)] * len[ax];
         const Eigen::Vector3d cj = c[j] + shift;
         pair_rel[k] = 0.0;
+        overlaps[k] = 0;
         const double reach = rb[i] + rb[j];
         const double reach_s = rs[i] + rs[j];
         if ((sc[j] + shift - sc[i]).squaredNorm() >= reach_s * reach_s) continue;  // bounding spheres apart
-        PairSlot& s = slots[k];
+        PairNormal& s = normals[k];
         if (sphere[i] && sphere[j]) {
           // Two spheres: the closed form of contact_analytic (normal along the centre line,
           // witness points on the surfaces), inline: it is most of a sphere sweep's narrow phase
@@ -522,10 +536,12 @@ McResult run_mc(Packing& packing, const McOptions& o) {
             s.has_normal = true;
             const double pen = reach - dist;
             if (!(pen > 0.0)) continue;
-            s.d_i = rb[i] * nrm;                // witness_i - c_i
-            s.d_j = -rb[j] * nrm;               // witness_j - c_j
-            s.delta = dc + s.d_j - s.d_i;       // witness_j - witness_i = -pen * nrm
+            PairSlot& m_k = slots[k];
+            m_k.d_i = rb[i] * nrm;                // witness_i - c_i
+            m_k.d_j = -rb[j] * nrm;               // witness_j - c_j
+            m_k.delta = dc + m_k.d_j - m_k.d_i;   // witness_j - witness_i = -pen * nrm
             pair_rel[k] = relative_overlap(pen, req[i], req[j]);
+            overlaps[k] = pair_rel[k] > 0.0;
             continue;
           }
         }
@@ -550,10 +566,12 @@ McResult run_mc(Packing& packing, const McOptions& o) {
           ++counters[static_cast<std::size_t>(tid)].solver_separated;
           continue;
         }
-        s.delta = r.witness_b - r.witness_a;
-        s.d_i = r.witness_a - c[i];
-        s.d_j = r.witness_b - cj;
+        PairSlot& m_k = slots[k];
+        m_k.delta = r.witness_b - r.witness_a;
+        m_k.d_i = r.witness_a - c[i];
+        m_k.d_j = r.witness_b - cj;
         pair_rel[k] = relative_overlap(r.penetration, req[i], req[j]);
+        overlaps[k] = pair_rel[k] > 0.0;
       }
       if (container) {
 #pragma omp for schedule(static)
@@ -631,10 +649,10 @@ McResult run_mc(Packing& packing, const McOptions& o) {
       };
       for (std::uint32_t e = adj_start[i]; e < adj_start[i + 1]; ++e) {
         const std::uint32_t k = adj[e] >> 1;
-        if (!(pair_rel[k] > 0.0)) continue;  // the pair does not overlap (stats count it the same way)
+        if (!overlaps[k]) continue;  // the pair does not overlap (stats count it the same way)
         const PairSlot& s = slots[k];
         const bool as_i = (adj[e] & 1u) == 0;
-        const std::uint32_t other = as_i ? pairs[k].j : pairs[k].i;
+        const std::uint32_t other = adj_other[e];
         const double mi = mass[i], mj = mass[other];
         // Eq. 3 as written gives particle i the fraction m_i / (m_i + m_j) of Delta_ij.
         const double f = o.mass_split == McMassSplit::spec ? mi / (mi + mj) : mj / (mi + mj);

@@ -121,6 +121,9 @@ struct McResult {
   std::int64_t rejected_previous_normal = 0;
   std::int64_t rejected_centre_line = 0;
   std::int64_t solver_separated = 0;
+  /// Broad-phase candidate pairs (the Verlet list: bounding spheres within 2 margins) summed over
+  /// the narrow phases; divided by sweeps and N, the candidates per particle.
+  std::int64_t candidate_pairs = 0;
 };
 
 /// Relative overlap of a particle pair: P / (R_i + R_j), R the volume-equivalent radius; against a
