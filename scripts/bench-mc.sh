@@ -2,7 +2,10 @@
 # Monte Carlo packer benchmarks: runs bench_mc_pack (bench/mc_pack.cpp) over the cases below and
 # writes the tables into docs/mc.md between the "mc-bench" markers (never edit them by hand).
 #
-#   scripts/bench-mc.sh [--quick|--full] [--build DIR] [--threads T]
+#   scripts/bench-mc.sh [--quick|--full|...] [--build DIR] [--threads T] [--doc FILE]
+#
+#   --doc FILE  write the tables into FILE (a copy of docs/mc.md with the same markers) instead of
+#            docs/mc.md: for a check of the script on a busy machine whose figures are not to be kept.
 #
 #   --quick  (default) N = 1000 for the option tables, spheres up to 10 000, presets at 1000;
 #            writes the block between the "mc-bench" markers
@@ -36,6 +39,7 @@ here="${GRAINPACK_ROOT:-$(cd "$(dirname "$0")/.." && pwd)}"
 mode=quick
 build="$here/build"
 threads=1
+doc="$here/docs/mc.md"
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --quick) mode=quick ;;
@@ -46,7 +50,8 @@ while [[ $# -gt 0 ]]; do
     --speedup) mode=speedup ;;
     --build) build="$2"; shift ;;
     --threads) threads="$2"; shift ;;
-    *) echo "usage: $0 [--quick|--full|--full-more|--presets-100k|--ratio|--speedup] [--build DIR] [--threads T]" >&2; exit 2 ;;
+    --doc) doc="$2"; shift ;;
+    *) echo "usage: $0 [--quick|--full|--full-more|--presets-100k|--ratio|--speedup] [--build DIR] [--threads T] [--doc FILE]" >&2; exit 2 ;;
   esac
   shift
 done
@@ -72,7 +77,7 @@ if [[ -f "$gen" ]]; then
   done
 fi
 export BENCH_MC_BIN="$bin" BENCH_MC_WORK="$work" BENCH_MC_MODE="$mode" BENCH_MC_THREADS="$threads" \
-  BENCH_MC_DOC="$here/docs/mc.md" BENCH_MC_CMD="scripts/bench-mc.sh --$mode --threads $threads" BENCH_MC_COMMIT="$commit"
+  BENCH_MC_DOC="$doc" BENCH_MC_CMD="scripts/bench-mc.sh --$mode --threads $threads" BENCH_MC_COMMIT="$commit"
 python3 - <<'PY'
 import json, os, subprocess, time, math, datetime, platform
 
@@ -130,6 +135,31 @@ def slope(pts):
     xs = [math.log(n) for n, _ in pts]; ys = [math.log(y) for _, y in pts]
     mx = sum(xs) / len(xs); my = sum(ys) / len(ys)
     return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
+
+def threads_table(cases, reuse=None):
+    # 1 vs 2 threads, one section: each (shape, N) run with --threads 1 and --threads 2 at kappa = 0.05
+    # and the recommended options. The result must not depend on the thread count (bitwise; the test
+    # McRun.DeterministicForSeedAndThreads compares every pose with memcmp); here phi, the final mean
+    # overlap and the sweeps are compared as doubles. `reuse` maps (shape, N) to a result already
+    # measured with the same options (used if it ran on one thread).
+    rows = []
+    head = ("### 1 vs 2 threads (κ = 0.05, centre-of-mass split; the same run with `--threads 1` and `--threads 2`, OMP_WAIT_POLICY=passive)\n\n"
+            "| shape | N | threads | φ (12 digits) | final mean overlap | sweeps | cpu s | wall s | speed-up (wall) | same result |\n"
+            "|---|---|---|---|---|---|---|---|---|---|\n")
+    sections.append(head)
+    idx = len(sections) - 1
+    for sh, n in cases:
+        one = (reuse or {}).get((sh, n))
+        if not one or one["threads"] != 1:
+            one = run(shape=sh, n=n, growth_rate=0.05, threads=1, **rec)
+        two = run(shape=sh, n=n, growth_rate=0.05, threads=2, **rec)
+        same = one["phi"] == two["phi"] and one["mean_overlap"] == two["mean_overlap"] and one["sweeps"] == two["sweeps"]
+        for r in [one, two]:
+            rows.append("| %s | %d | %d | %.12f | %.6e | %d | %.1f | %.1f | %s | %s |" % (
+                sh, n, r["threads"], r["phi"], r["mean_overlap"], r["sweeps"], r["cpu"], r["wall"],
+                "%.2f" % (one["wall"] / r["wall"]) if r is two else "", ("yes" if same else "**no**") if r is two else ""))
+        sections[idx] = head + "\n".join(rows)
+        flush()
 
 def full():
     shapes = ["sphere", "prolate", "oblate", "carrot", "half-dome"]
@@ -189,41 +219,13 @@ def full():
             sections[idx] = head2 + "\n".join(rows2)
             flush()
 
-    # 1 vs 2 threads: same seed, the result must not depend on the thread count (bitwise; the test
-    # McRun.DeterministicForSeedAndThreads checks it with memcmp); here phi and the final overlap to 12 digits.
-    rows3 = []
-    head3 = ("### 1 vs 2 threads (κ = 0.05, N = 10 000; the same run with `--threads 1` and `--threads 2`)\n\n"
-             "| shape | threads | φ (12 digits) | final mean overlap | sweeps | cpu s | wall s | speed-up (wall) |\n|---|---|---|---|---|---|---|---|\n")
-    sections.append(head3)
-    idx = len(sections) - 1
-    for sh in ["sphere", "prolate"]:
-        one = res.get((0.05, sh, 10000)) or run(shape=sh, n=10000, growth_rate=0.05, threads=1, **rec)
-        if one["threads"] != 1:
-            one = run(shape=sh, n=10000, growth_rate=0.05, threads=1, **rec)
-        two = run(shape=sh, n=10000, growth_rate=0.05, threads=2, **rec)
-        for r in [one, two]:
-            rows3.append("| %s | %d | %.12f | %.6e | %d | %.1f | %.1f | %s |" % (sh, r["threads"], r["phi"], r["mean_overlap"], r["sweeps"], r["cpu"], r["wall"],
-                         "%.2f" % (one["wall"] / r["wall"]) if r is two else ""))
-        sections[idx] = head3 + "\n".join(rows3)
-        flush()
+    # The 1-thread runs of the scaling series are reused (the same options at kappa = 0.05).
+    threads_table([("sphere", 10000), ("prolate", 10000)], reuse={(s_, n): r for (k, s_, n), r in res.items() if k == 0.05})
     scaling(late)
 
 def full_more():
     shapes = ["prolate", "oblate", "carrot", "half-dome"]
-    rows3 = []
-    head3 = ("### 1 vs 2 threads (κ = 0.05, N = 10 000; the same run with `--threads 1` and `--threads 2`)\n\n"
-             "| shape | threads | φ (12 digits) | final mean overlap | sweeps | cpu s | wall s | speed-up (wall) |\n|---|---|---|---|---|---|---|---|\n")
-    sections.append(head3)
-    idx = len(sections) - 1
-    for sh in ["sphere", "prolate"]:
-        one = run(shape=sh, n=10000, growth_rate=0.05, threads=1, **rec)
-        two = run(shape=sh, n=10000, growth_rate=0.05, threads=2, **rec)
-        same = one["phi"] == two["phi"] and one["mean_overlap"] == two["mean_overlap"] and one["sweeps"] == two["sweeps"]
-        for r in [one, two]:
-            rows3.append("| %s | %d | %.12f | %.6e | %d | %.1f | %.1f | %s |" % (sh, r["threads"], r["phi"], r["mean_overlap"], r["sweeps"], r["cpu"], r["wall"],
-                         ("%.2f%s" % (one["wall"] / r["wall"], "" if same else " (**results differ**)")) if r is two else ""))
-        sections[idx] = head3 + "\n".join(rows3)
-        flush()
+    threads_table([("sphere", 10000), ("prolate", 10000)])
     # The sphere reference at kappa = 0.2, N = 100 000 from the --full block (same commit series).
     import re
     sphere100k = None
@@ -284,8 +286,8 @@ def ratio():
     rows = []
     head = ("### Non-sphere / sphere cost (`bench_mc_pack run --shape S --n N --split com --growth-rate 0.05 --threads 1`; "
             "log-normal σ = 0.25, seed 20240611, sum, normalised rotation, tolerance 1e-4; median over the repeats)\n\n"
-            "| N | shape | repeats | φ | sweeps | cpu s | wall s | cpu / sphere | wall / sphere | solver queries per sweep | of which apart | rejected by last normal / centre line per sweep |\n"
-            "|---|---|---|---|---|---|---|---|---|---|---|---|\n")
+            "| N | shape | repeats | φ | sweeps | rebuilds | cpu s | wall s | cpu / sphere | wall / sphere | candidates per particle | solver queries per sweep | of which apart | rejected by last normal / centre line per sweep |\n"
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
     sections.append(head)
     idx = len(sections) - 1
     for n in [1000, 10000]:
@@ -295,31 +297,16 @@ def ratio():
             r = dict(rs[0]); r["cpu"] = median([x["cpu"] for x in rs]); r["wall"] = median([x["wall"] for x in rs])
             if sh == "sphere": base = r
             sw = max(1, r["sweeps"])
-            rows.append("| %d | %s | %d | %.4f | %d | %.2f | %.2f | %s | %s | %.0f | %.0f | %s |" % (
-                n, sh, len(rs), r["phi"], r["sweeps"], r["cpu"], r["wall"],
+            rows.append("| %d | %s | %d | %.4f | %d | %d | %.2f | %.2f | %s | %s | %.1f | %.0f | %.0f | %s |" % (
+                n, sh, len(rs), r["phi"], r["sweeps"], r["rebuilds"], r["cpu"], r["wall"],
                 "%.2f×" % (r["cpu"] / base["cpu"]) if sh != "sphere" else "1", "%.2f×" % (r["wall"] / base["wall"]) if sh != "sphere" else "1",
-                r["contact_queries"] / sw, r.get("solver_separated", 0) / sw,
+                r.get("candidate_pairs", 0) / sw / n, r["contact_queries"] / sw, r.get("solver_separated", 0) / sw,
                 "%.0f / %.0f" % (r.get("rejected_previous_normal", 0) / sw, r.get("rejected_centre_line", 0) / sw) if sh != "sphere" else "–"))
             sections[idx] = head + "\n".join(rows)
             flush()
 
 def speedup():
-    rows = []
-    head = ("### 1 vs 2 threads (κ = 0.05, centre-of-mass split; the same run with `--threads 1` and `--threads 2`, OMP_WAIT_POLICY=passive)\n\n"
-            "| shape | N | threads | φ (12 digits) | final mean overlap | sweeps | cpu s | wall s | speed-up (wall) | same result |\n"
-            "|---|---|---|---|---|---|---|---|---|---|\n")
-    sections.append(head)
-    idx = len(sections) - 1
-    for sh, n in [("sphere", 10000), ("prolate", 10000), ("sphere", 100000)]:
-        one = run(shape=sh, n=n, growth_rate=0.05, threads=1, **rec)
-        two = run(shape=sh, n=n, growth_rate=0.05, threads=2, **rec)
-        same = one["phi"] == two["phi"] and one["mean_overlap"] == two["mean_overlap"] and one["sweeps"] == two["sweeps"]
-        for r in [one, two]:
-            rows.append("| %s | %d | %d | %.12f | %.6e | %d | %.1f | %.1f | %s | %s |" % (
-                sh, n, r["threads"], r["phi"], r["mean_overlap"], r["sweeps"], r["cpu"], r["wall"],
-                "%.2f" % (one["wall"] / r["wall"]) if r is two else "", ("yes" if same else "**no**") if r is two else ""))
-        sections[idx] = head + "\n".join(rows)
-        flush()
+    threads_table([("sphere", 10000), ("prolate", 10000), ("sphere", 100000)])
 
 # Modes that write one section each, then stop; the default (--quick) goes on below.
 single = {"ratio": ratio, "speedup": speedup, "presets-100k": presets_100k, "full-more": full_more, "full": full}
