@@ -758,7 +758,13 @@ class Stepper final : public DemStepper, public PermutationListener {
     const double h = fs.h;
     const Vec3 g = fs.g;
     const int t = omp_get_thread_num();
+    // The law adds to this thread's tally at every contact: DissipationTally is cache-line
+    // aligned (contact_law.hpp) so that the threads' entries of s.tally do not share a line (with
+    // 40-byte entries two threads moved one line between the cores at every contact). The solver
+    // counters (a shared geometry type) are a local copy, stored back at the end (same
+    // additions in the same order).
     DissipationTally& tally = s.tally[t];
+    ContactCounters counters = s.counters[t];
     {
       // 1) pairs: thread t accumulates into its own buffers (thread 0 into f/tq), static
       //    schedule, so the sums are the same for a given thread count.
@@ -766,7 +772,6 @@ class Stepper final : public DemStepper, public PermutationListener {
       Vec3* tq = t == 0 ? s.tq.data() : s.ttq[t].data();
       std::fill(f, f + n, Vec3::Zero());
       if constexpr (kRotation) std::fill(tq, tq + n, Vec3::Zero());
-      ContactCounters& counters = s.counters[t];
       // Chunks dealt round-robin (still a fixed assignment for a thread count, so the sums stay
       // reproducible): the particles are in spatial order, and halves of the list would give
       // one thread the dense bed and the other the falling column.
@@ -818,6 +823,7 @@ class Stepper final : public DemStepper, public PermutationListener {
         finite = finite && std::isfinite(a.x[i].sum() + vi.sum());
       }
     }
+    s.counters[t] = counters;
   }
 
   /// 1 / I of each sphere (isotropic), so that the kicks multiply instead of divide; rebuilt

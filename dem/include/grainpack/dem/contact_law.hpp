@@ -122,7 +122,10 @@ struct ContactKinematics {
 };
 
 /// Per-thread energy bookkeeping of the contact law, J.
-struct DissipationTally {
+/// Cache-line aligned: the time loop keeps one per thread in a vector, added to at every contact;
+/// unaligned 40-byte entries of two threads shared a line (false sharing: 2-thread force pass
+/// 27 % slower).
+struct alignas(64) DissipationTally {
   double damping = 0.0;   ///< work of the viscous forces (>= 0)
   double friction = 0.0;  ///< work of Coulomb sliding (>= 0)
   double rolling = 0.0;   ///< work of the rolling-resistance torque (>= 0)
