@@ -118,7 +118,13 @@ void BM_Rest(benchmark::State& state) {
   const double trace = env_number("REST_TRACE", 0.0);  // > 0: a stderr line every `trace` s
   double next_trace = 0.0;
   std::unordered_map<std::int64_t, Eigen::Vector3d> caged_since;  // trace: first position of a caged mover
+  double open_since = -1.0;  // trace: the window start of the previous check
   obs.check = [&](const RestCheck& ck, const DemSystem& sys) {
+    if (trace > 0.0 && open_since >= 0.0 && ck.window_start != open_since)
+      std::fprintf(stderr, "%s N=%zu t=%.2f window of %.2f s closed: %s (union %zu, floor %zu/%zu, caged %zu)\n", shape,
+                   count, ck.time, ck.time - open_since, ck.why[0] ? ck.why : "restart", ck.left_out_union,
+                   ck.floor_rattlers, ck.floor_rattlers_allowed, ck.moving_caged);
+    open_since = ck.window_start;
     if (trace > 0.0 && ck.time >= next_trace) {
       next_trace = ck.time + trace;
       std::fprintf(stderr, "%s N=%zu seed=%llu t=%.2f KE=%.2e vmax=%.3f moving=%zu caged=%zu bedKE=%.2e drift=%.3g win=%.2f rat=%zu:",
