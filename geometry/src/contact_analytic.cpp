@@ -187,28 +187,22 @@ inline double select_octant(double m, double plus, double minus) {
   return t * plus + (1.0 - t) * minus;
 }
 
-/// `Predictable`: the signs of m are likely those of the previous call at this site (Newton
-/// iterations), so branches are the cheapest selection; otherwise (the first evaluation of a query,
-/// whose signs are random) the branch-free select_octant, which saves the mispredictions.
+/// The squared semi-axes of m's octant. `Predictable`: the signs of m are likely those of the
+/// previous call at this site (Newton iterations), so branches are the cheapest selection;
+/// otherwise (the first evaluation of a query, whose signs are random) the branch-free
+/// select_octant, which saves the mispredictions.
 template <bool Predictable = true>
-inline void support_eval(const std::array<double, 6>& axes2, bool ellipsoid, const Eigen::Vector3d& m,
-                         SupportEval& out) {
+inline Eigen::Vector3d octant_axes2(const std::array<double, 6>& axes2, bool ellipsoid, const Eigen::Vector3d& m) {
   // Branches, not index arithmetic, inside the iterations: measured faster (the octant rarely
   // changes between the iterations of one query, so the branches predict well; a computed-index
   // load sits on the critical path every time). An ellipsoid has one semi-axis per axis: no sign
   // test at all.
-  if (ellipsoid)
-    out.a2 = {axes2[0], axes2[2], axes2[4]};
-  else if constexpr (Predictable)
-    out.a2 = {m[0] >= 0.0 ? axes2[0] : axes2[1], m[1] >= 0.0 ? axes2[2] : axes2[3],
-              m[2] >= 0.0 ? axes2[4] : axes2[5]};
+  if (ellipsoid) return {axes2[0], axes2[2], axes2[4]};
+  if constexpr (Predictable)
+    return {m[0] >= 0.0 ? axes2[0] : axes2[1], m[1] >= 0.0 ? axes2[2] : axes2[3], m[2] >= 0.0 ? axes2[4] : axes2[5]};
   else
-    out.a2 = {select_octant(m[0], axes2[0], axes2[1]), select_octant(m[1], axes2[2], axes2[3]),
-              select_octant(m[2], axes2[4], axes2[5])};
-  const Eigen::Vector3d q = out.a2.cwiseProduct(m);
-  out.value = std::sqrt(q.dot(m));
-  out.inverse = 1.0 / out.value;
-  out.point = q * out.inverse;
+    return {select_octant(m[0], axes2[0], axes2[1]), select_octant(m[1], axes2[2], axes2[3]),
+            select_octant(m[2], axes2[4], axes2[5])};
 }
 
 /// Adds u^T H' u, u^T H' v and v^T H' v for the body support Hessian H' = (diag(a2) - s s^T) / h.
@@ -287,8 +281,19 @@ template <bool Predictable = true>
   const Eigen::Vector3d mb = -(p.r.transpose() * v);
   const double norm = std::sqrt(v.squaredNorm());
   SupportEval sa, sb;
-  support_eval<Predictable>(p.a2, p.a_ellipsoid, v, sa);
-  support_eval<Predictable>(p.b2, p.b_ellipsoid, mb, sb);
+  sa.a2 = octant_axes2<Predictable>(p.a2, p.a_ellipsoid, v);
+  sb.a2 = octant_axes2<Predictable>(p.b2, p.b_ellipsoid, mb);
+  const Eigen::Vector3d qa = sa.a2.cwiseProduct(v), qb = sb.a2.cwiseProduct(mb);
+  // Both bodies' square roots and reciprocals as one packed operation each (sqrtpd, divpd: the
+  // same correctly rounded results as the scalar ones, half the operations on the divider).
+  const Eigen::Array2d h = Eigen::Array2d(qa.dot(v), qb.dot(mb)).sqrt();
+  const Eigen::Array2d h_inverse = h.inverse();
+  sa.value = h[0];
+  sb.value = h[1];
+  sa.inverse = h_inverse[0];
+  sb.inverse = h_inverse[1];
+  sa.point = qa * sa.inverse;
+  sb.point = qb * sb.inverse;
   const double inverse_norm = 1.0 / norm;
   x.n = v * inverse_norm;
   x.m = mb * -inverse_norm;
@@ -528,10 +533,8 @@ Eigen::Vector3d scaled_centre_line(const Problem& p) {
   const Eigen::Matrix3d& r = p.r;
   const Eigen::Vector3d db = r.transpose() * p.d;  // d in B's frame; B faces -d
   // Branch-free: the signs are random from query to query.
-  const Eigen::Vector3d ma(select_octant(p.d[0], p.a2[0], p.a2[1]), select_octant(p.d[1], p.a2[2], p.a2[3]),
-                           select_octant(p.d[2], p.a2[4], p.a2[5]));
-  const Eigen::Vector3d mb(select_octant(-db[0], p.b2[0], p.b2[1]), select_octant(-db[1], p.b2[2], p.b2[3]),
-                           select_octant(-db[2], p.b2[4], p.b2[5]));
+  const Eigen::Vector3d ma = octant_axes2<false>(p.a2, p.a_ellipsoid, p.d);
+  const Eigen::Vector3d mb = octant_axes2<false>(p.b2, p.b_ellipsoid, -db);
   // Along the centre line: h_A = |diag(a) d|, h_B = |diag(b) R^T d| (squared semi-axes of the
   // facing octants), and the tangent ellipsoid hB diag(a^2) + hA R diag(b^2) R^T (symmetric).
   const double ha = std::sqrt(ma.dot(p.d.cwiseAbs2())), hb = std::sqrt(mb.dot(db.cwiseAbs2()));
@@ -707,17 +710,30 @@ void solve_support_contact(const PolyEllipsoid& a, const Pose& pose_a, const Pol
   }
 }
 
-bool all_finite(const ContactResult& r) {
+/// Whether every field of r that the query filled is finite; the curvature fields only when
+/// `curvatures` (otherwise they hold their finite defaults).
+bool all_finite(const ContactResult& r, bool curvatures) {
   // 0 * x is 0 for every finite x and NaN for an infinity or a NaN, so the sum of the products is
   // 0 exactly when every field is finite: one test instead of 29 branches (a sum of the fields
-  // themselves could overflow).
-  const auto z = [](const Eigen::Vector3d& v) { return 0.0 * v[0] + 0.0 * v[1] + 0.0 * v[2]; };
-  const double probe = 0.0 * r.penetration + z(r.normal) + z(r.witness_a) + z(r.witness_b) + z(r.contact_point) +
-                       0.0 * r.residual + 0.0 * r.curvature_a.kappa_max + 0.0 * r.curvature_a.kappa_min +
-                       0.0 * r.curvature_b.kappa_max + 0.0 * r.curvature_b.kappa_min + z(r.curvature_a.direction_max) +
-                       z(r.curvature_b.direction_max) + z(r.curvature_a.direction_min) +
-                       z(r.curvature_b.direction_min);
-  return probe == 0.0;
+  // themselves could overflow). Two fields per packed operation (Eigen::Array2d), and the
+  // curvatures only when they were computed: 95 -> ~30 instructions per query (callgrind).
+  using Pair = Eigen::Array2d;
+  Pair acc = 0.0 * Pair(r.penetration, r.residual);
+  acc += 0.0 * Pair(r.normal[0], r.normal[1]);
+  acc += 0.0 * Pair(r.normal[2], r.witness_a[0]);
+  acc += 0.0 * Pair(r.witness_a[1], r.witness_a[2]);
+  acc += 0.0 * Pair(r.witness_b[0], r.witness_b[1]);
+  acc += 0.0 * Pair(r.witness_b[2], r.contact_point[0]);
+  acc += 0.0 * Pair(r.contact_point[1], r.contact_point[2]);
+  if (curvatures) {
+    for (const PrincipalCurvatures* c : {&r.curvature_a, &r.curvature_b}) {
+      acc += 0.0 * Pair(c->kappa_max, c->kappa_min);
+      acc += 0.0 * Pair(c->direction_max[0], c->direction_max[1]);
+      acc += 0.0 * Pair(c->direction_max[2], c->direction_min[0]);
+      acc += 0.0 * Pair(c->direction_min[1], c->direction_min[2]);
+    }
+  }
+  return acc[0] + acc[1] == 0.0;
 }
 }  // namespace
 
@@ -781,7 +797,7 @@ ContactResult contact_plane(const PolyEllipsoid& a, const Pose& pose_a, const Pl
   r.status = ContactStatus::converged;
   r.iterations = 0;
   r.residual = 0.0;
-  if (!all_finite(r)) {  // e.g. semi-axes and coordinates whose products overflow
+  if (!all_finite(r, options.compute_curvatures)) {  // e.g. semi-axes and coordinates whose products overflow
     ContactResult failed;
     failed.status = ContactStatus::failed;
     failed.overlap = true;
@@ -817,7 +833,7 @@ ContactResult contact_analytic(const PolyEllipsoid& a, const Pose& pose_a, const
       ContactResult second;
       solve_support_contact(a, pose_a, b, pose_b, options, true, second);
       second.iterations += r.iterations;
-      if (second.status == ContactStatus::converged && all_finite(second)) {
+      if (second.status == ContactStatus::converged && all_finite(second, options.compute_curvatures)) {
         second.status = ContactStatus::fallback_used;
         r = second;
       } else {
@@ -825,16 +841,17 @@ ContactResult contact_analytic(const PolyEllipsoid& a, const Pose& pose_a, const
         ContactOptions ccd_options = options;
         ccd_options.method = ContactMethod::libccd_gjk_epa;
         ContactResult third = contact_libccd(a, pose_a, b, pose_b, ccd_options, nullptr);
-        if (third.status == ContactStatus::converged && all_finite(third)) {
+        if (third.status == ContactStatus::converged && all_finite(third, options.compute_curvatures)) {
           third.status = ContactStatus::fallback_used;
           third.iterations += second.iterations;
           r = third;
-        } else if (all_finite(second) && (!all_finite(r) || second.penetration < r.penetration)) {
+        } else if (all_finite(second, options.compute_curvatures) &&
+                   (!all_finite(r, options.compute_curvatures) || second.penetration < r.penetration)) {
           r = second;  // the better non-converged iterate (f at any n bounds P from above)
         }
       }
     }
-    if (!all_finite(r)) {
+    if (!all_finite(r, options.compute_curvatures)) {
       const int it = r.iterations;
       r = conservative_result(a, pose_a, b, pose_b);
       r.iterations = it;
