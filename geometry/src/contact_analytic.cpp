@@ -171,12 +171,11 @@ void write_shape(std::ostringstream& out, const char* name, const PolyEllipsoid&
 }
 
 /// Support of one body in body direction m: the octant's squared axes, the support point and
-/// 1 / h(m) (the Hessian forms multiply by it instead of dividing). m need not be unit: the
-/// support point is homogeneous of degree 0 and `value` of degree 1 in m.
+/// 1 / h(m) at the unit m (the Hessian forms multiply by it instead of dividing). The support
+/// value h itself enters only f (evaluate()) and is not kept.
 struct SupportEval {
   Eigen::Vector3d a2;     // squared semi-axes of m's octant
   Eigen::Vector3d point;  // body-frame support point s(m)
-  double value = 0.0;     // h(m)
   double inverse = 0.0;   // 1 / h(m)
 };
 
@@ -288,8 +287,6 @@ template <bool Predictable = true>
   // same correctly rounded results as the scalar ones, half the operations on the divider).
   const Eigen::Array2d h = Eigen::Array2d(qa.dot(v), qb.dot(mb)).sqrt();
   const Eigen::Array2d h_inverse = h.inverse();
-  sa.value = h[0];
-  sb.value = h[1];
   sa.inverse = h_inverse[0];
   sb.inverse = h_inverse[1];
   sa.point = qa * sa.inverse;
@@ -297,9 +294,7 @@ template <bool Predictable = true>
   const double inverse_norm = 1.0 / norm;
   x.n = v * inverse_norm;
   x.m = mb * -inverse_norm;
-  x.f = ((sa.value + sb.value) - v.dot(p.d)) * inverse_norm;
-  sa.value *= inverse_norm;
-  sb.value *= inverse_norm;
+  x.f = ((h[0] + h[1]) - v.dot(p.d)) * inverse_norm;
   sa.inverse *= norm;
   sb.inverse *= norm;
   const Eigen::Vector3d sb_in_a = p.r * sb.point;
@@ -342,7 +337,8 @@ struct LocalResult {
 /// Riemannian Newton on the unit sphere in the gnomonic chart at the current iterate, with a
 /// Levenberg shift when the chart Hessian is not safely positive definite, a trust radius, and an
 /// Armijo backtracking line search. Converges to a local minimum (or stops at the round-off floor).
-/// `out.x` holds the evaluated start on entry and the last accepted iterate on return.
+/// `out.x` holds the evaluated start on entry; the last accepted iterate is returned, and it is in
+/// `out.x` on return when `settle` (else it may be in `spare`, Newton's second buffer: no copy).
 ///
 /// With an `incumbent` (a converged local minimum of an earlier start of the multi-start), the run
 /// is stopped (`pruned`) once it is in the quadratic regime of its own minimum and that minimum
@@ -355,8 +351,8 @@ struct LocalResult {
 /// within that margin of the incumbent's value (the run is converging to the incumbent itself).
 /// Neither case can change the multi-start's answer beyond round-off; the deep-overlap oracle
 /// tests and the benchmark check that.
-void newton(const Problem& p, double tol, int max_iterations, double floor_residual, LocalResult& out,
-            const Point* incumbent = nullptr) {
+const Point& newton(const Problem& p, double tol, int max_iterations, double floor_residual, LocalResult& out,
+                    Point& spare, const Point* incumbent = nullptr, bool settle = true) {
   out.iterations = 0;
   out.converged = false;
   out.pruned = false;
@@ -365,7 +361,6 @@ void newton(const Problem& p, double tol, int max_iterations, double floor_resid
   const double noise_scale = 8.0 * std::numeric_limits<double>::epsilon();
   const double tol2 = tol * tol;
   // Two buffers, swapped on acceptance: the iterate is never copied inside the loop.
-  Point spare;
   Point* x = &out.x;
   Point* trial = &spare;
   for (;;) {
@@ -492,7 +487,8 @@ void newton(const Problem& p, double tol, int max_iterations, double floor_resid
     }
     std::swap(x, trial);
   }
-  if (x != &out.x) out.x = *x;
+  if (settle && x != &out.x) out.x = *x;
+  return *x;
 }
 
 /// The smallest principal curvature radius on the surface, octant by octant (m).
@@ -527,8 +523,8 @@ bool certified_global(const PolyEllipsoid& a, const PolyEllipsoid& b, double f) 
 /// the other (A's octant of d, B's octant of -d): for poly-ellipsoids that is the half that meets
 /// the other body, and it saves about 0.6 Newton iterations on the carrot and half-dome presets
 /// over the mean of the +- semi-axes (measured; docs/contact.md). M is symmetric positive definite,
-/// so M^-2 d has the direction of adj(M) adj(M) d: no division. M is scaled by its trace first so
-/// that adj(M)^2 d stays in range.
+/// so M^-2 d has the direction of adj(M) adj(M) d: no division. M is scaled by 1 / L^4 so that
+/// adj(M)^2 d stays in range (below).
 Eigen::Vector3d scaled_centre_line(const Problem& p) {
   const Eigen::Matrix3d& r = p.r;
   const Eigen::Vector3d db = r.transpose() * p.d;  // d in B's frame; B faces -d
@@ -538,15 +534,18 @@ Eigen::Vector3d scaled_centre_line(const Problem& p) {
   // Along the centre line: h_A = |diag(a) d|, h_B = |diag(b) R^T d| (squared semi-axes of the
   // facing octants), and the tangent ellipsoid hB diag(a^2) + hA R diag(b^2) R^T (symmetric).
   const double ha = std::sqrt(ma.dot(p.d.cwiseAbs2())), hb = std::sqrt(mb.dot(db.cwiseAbs2()));
-  const Eigen::Vector3d sa = ma * hb, sb = mb * ha;
+  // M scaled by 1 / L^4 (L the smaller minimum semi-axis) so that adj(M) d stays in range whatever
+  // the particle size: M' ~ |d| / L, and |adj(M') d| ~ |d|^3 / L^2. The factor is known before the
+  // square roots, so it costs one multiplication beside them instead of a division by the trace
+  // after M (measured: -1.5 % of a cold query). A start out of range is rescaled or replaced by the
+  // centre line (solve_support_contact).
+  const double scale = p.inverse_length2 * p.inverse_length2;
+  const Eigen::Vector3d sa = ma * (hb * scale), sb = mb * (ha * scale);
   const Eigen::Vector3d r0 = r.row(0).transpose().cwiseProduct(sb);
   const Eigen::Vector3d r1 = r.row(1).transpose().cwiseProduct(sb);
   const Eigen::Vector3d r2 = r.row(2).transpose().cwiseProduct(sb);
-  double m00 = sa[0] + r0.dot(r.row(0)), m11 = sa[1] + r1.dot(r.row(1)), m22 = sa[2] + r2.dot(r.row(2));
-  double m01 = r0.dot(r.row(1)), m02 = r0.dot(r.row(2)), m12 = r1.dot(r.row(2));
-  // Scaled by the trace so that adj(S) d stays in range whatever the particle size.
-  const double scale = 1.0 / (m00 + m11 + m22);
-  m00 *= scale, m11 *= scale, m22 *= scale, m01 *= scale, m02 *= scale, m12 *= scale;
+  const double m00 = sa[0] + r0.dot(r.row(0)), m11 = sa[1] + r1.dot(r.row(1)), m22 = sa[2] + r2.dot(r.row(2));
+  const double m01 = r0.dot(r.row(1)), m02 = r0.dot(r.row(2)), m12 = r1.dot(r.row(2));
   return Eigen::Vector3d((m11 * m22 - m12 * m12) * p.d[0] + (m02 * m12 - m01 * m22) * p.d[1] +
                              (m01 * m12 - m02 * m11) * p.d[2],
                          (m02 * m12 - m01 * m22) * p.d[0] + (m00 * m22 - m02 * m02) * p.d[1] +
@@ -593,6 +592,10 @@ void solve_support_contact(const PolyEllipsoid& a, const Pose& pose_a, const Pol
   // Starts, in order: the warm start (rotated into A's frame), else the scaled centre line. The
   // start is evaluated here and Newton continues from that evaluation.
   LocalResult best, run;
+  // Newton's second buffer. The first run's last iterate is read where it lies (`last`), not
+  // copied into best.x, unless the multi-start needs best.x (measured: -3 % of a cold query).
+  Point spare;
+  const Point* last = &best.x;
   int iterations = 0;
   bool have_best = false;
   bool have_start = false;
@@ -614,11 +617,13 @@ void solve_support_contact(const PolyEllipsoid& a, const Pose& pose_a, const Pol
     have_start = true;
   }
   if (have_start) {
-    newton(p, tol, max_iterations, floor_residual, best);
+    last = &newton(p, tol, max_iterations, floor_residual, best, spare, nullptr, false);
     iterations += best.iterations;
-    have_best = std::isfinite(best.x.f);
+    have_best = std::isfinite(last->f);
   }
-  if (dense || !have_best || !best.converged || !certified_global(a, b, best.x.f)) {
+  if (dense || !have_best || !best.converged || !certified_global(a, b, last->f)) {
+    if (last != &best.x) best.x = *last;
+    last = &best.x;
     // Multi-start: the principal axes of both bodies, both signs, and the centre line. Deep
     // overlaps of elongated bodies have one local minimum per side, and each side's basin contains
     // that side's axis direction; the smallest converged minimum wins.
@@ -673,7 +678,7 @@ void solve_support_contact(const PolyEllipsoid& a, const Pose& pose_a, const Pol
     }
     for (int i = 0; i < count; ++i) {
       run.x = evaluated[order[i]];
-      newton(p, tol, max_iterations, floor_residual, run, !dense && have_best && best.converged ? &best.x : nullptr);
+      newton(p, tol, max_iterations, floor_residual, run, spare, !dense && have_best && best.converged ? &best.x : nullptr);
       iterations += run.iterations;
       if (run.pruned || !std::isfinite(run.x.f)) continue;
       const bool better = !have_best || (run.converged && !best.converged) ||
@@ -691,7 +696,7 @@ void solve_support_contact(const PolyEllipsoid& a, const Pose& pose_a, const Pol
     r.iterations = iterations;
     return;
   }
-  const Point& x = best.x;
+  const Point& x = *last;
   r.penetration = x.f;
   r.overlap = x.f > 0.0;
   r.normal.noalias() = p.ra * x.n;
@@ -715,8 +720,7 @@ void solve_support_contact(const PolyEllipsoid& a, const Pose& pose_a, const Pol
 bool all_finite(const ContactResult& r, bool curvatures) {
   // 0 * x is 0 for every finite x and NaN for an infinity or a NaN, so the sum of the products is
   // 0 exactly when every field is finite: one test instead of 29 branches (a sum of the fields
-  // themselves could overflow). Two fields per packed operation (Eigen::Array2d), and the
-  // curvatures only when they were computed: 95 -> ~30 instructions per query (callgrind).
+  // themselves could overflow). Two fields per packed operation (Eigen::Array2d).
   using Pair = Eigen::Array2d;
   Pair acc = 0.0 * Pair(r.penetration, r.residual);
   acc += 0.0 * Pair(r.normal[0], r.normal[1]);
@@ -845,8 +849,7 @@ ContactResult contact_analytic(const PolyEllipsoid& a, const Pose& pose_a, const
           third.status = ContactStatus::fallback_used;
           third.iterations += second.iterations;
           r = third;
-        } else if (all_finite(second, options.compute_curvatures) &&
-                   (!all_finite(r, options.compute_curvatures) || second.penetration < r.penetration)) {
+        } else if (all_finite(second, options.compute_curvatures) && (!all_finite(r, options.compute_curvatures) || second.penetration < r.penetration)) {
           r = second;  // the better non-converged iterate (f at any n bounds P from above)
         }
       }
