@@ -8,6 +8,10 @@
 //   fcl_mesh        mesh vertices 64 ... 16384 at distance tolerance 1e-6; tolerance 1e-2 ... 1e-6 at 1024
 //   fcl_ellipsoid   fcl_relative_tolerance    1e-2 ... 1e-6 (ellipsoid presets)
 //
+// Every method gets the same request: ContactOptions::compute_curvatures stays false for all of
+// them (the analytic solver, libccd and FCL alike return penetration, normal, witness points and
+// contact point only), so the times compare like with like.
+//
 // The pairs: for each preset A (major semi-length 1) and B (the same preset, 0.8), 160 exact
 // cases from make_validation_cases (seed 2026), regimes shallow, moderate, deep (below the
 // rolling-ball bound), separated and seam; grazing pairs are left out because a mesh cannot

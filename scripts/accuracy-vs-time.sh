@@ -66,7 +66,9 @@ out.append("Every method runs through the same call, `ContactEngine::query`, on 
            "wrong for convex meshes and ellipsoids, ECOSYSTEM §3), on `fcl::Convexd` meshes of the exact shape "
            "rescaled to its volume; the meshes are built once per shape and resolution and cached, and that build "
            "is excluded from the times (the first query of each sweep point is a warm-up). Analytic: cold start "
-           "(no initial normal).\n")
+           "(no initial normal). Every method is asked for the same outputs (penetration, normal, both witness "
+           "points, contact point, status; principal curvatures not requested: `ContactOptions::compute_curvatures` "
+           "is false for all of them), so the times compare like with like.\n")
 out.append("![depth error vs time, prolate pairs](accuracy-vs-time.svg)\n")
 
 goals = []
