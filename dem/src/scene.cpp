@@ -1,5 +1,6 @@
 #include "grainpack/dem/scene.hpp"
 
+#include "grainpack/geometry/assembly.hpp"
 #include "grainpack/geometry/json_config.hpp"
 
 #include <cmath>
@@ -31,16 +32,6 @@ std::vector<std::string> effects_to_list(const DemEffects& e) {
   if (e.rolling_resistance) out.push_back("rolling_resistance");
   if (e.walls) out.push_back("walls");
   return out;
-}
-
-std::string size_kind_name(SizeDistribution::Kind k) {
-  switch (k) {
-    case SizeDistribution::Kind::truncated_lognormal: return "truncated_lognormal";
-    case SizeDistribution::Kind::constant: return "constant";
-    case SizeDistribution::Kind::uniform: return "uniform";
-    case SizeDistribution::Kind::discrete: return "discrete";
-  }
-  return "truncated_lognormal";
 }
 
 }  // namespace
@@ -120,22 +111,22 @@ DemScene read_dem_scene(const std::filesystem::path& file) {
     s.assembly.shape_name = shape.find(',') == std::string::npos ? shape_preset(shape).name : "custom";
     s.assembly.count = std::size_t(a->integer("count", 200, 1, 100000000));
     s.assembly.seed = std::uint64_t(a->integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
-    if (auto z = a->optional_object("sizes")) {
-      SizeDistribution& d = s.assembly.sizes;
-      const std::string kind = z->string("kind", "truncated_lognormal",
-                                         {"truncated_lognormal", "constant", "uniform", "discrete"});
-      d.kind = kind == "constant"  ? SizeDistribution::Kind::constant
-               : kind == "uniform" ? SizeDistribution::Kind::uniform
-               : kind == "discrete" ? SizeDistribution::Kind::discrete
-                                    : SizeDistribution::Kind::truncated_lognormal;
-      d.r0 = z->number("r0", d.r0, 1e-9, 1e9);
-      d.sigma = z->number("sigma", d.sigma, 0.0, 10.0);
-      d.r_min = z->number("r_min", d.r_min, 1e-9, 1e9);
-      d.r_max = z->number("r_max", d.r_max, 1e-9, 1e9);
-      d.constant = z->number("constant", d.constant, 1e-9, 1e9);
-      d.values = z->numbers("values", {}, 0, 1e-9, 1e9);
-      d.weights = z->numbers("weights", {}, 0, 0.0, 1e300);
-      z->finish();
+    if (const nlohmann::json* z = a->raw("sizes")) {
+      // The same object as an assembly's "sizes" (docs/file-formats.md), read by the shared
+      // parser, so one distribution can be pasted between scene files. DEM scenes written before
+      // named the constant radius "constant"; that key is still read.
+      nlohmann::json j = *z;
+      if (j.is_object() && j.contains("constant")) {
+        if (j.contains("radius"))
+          throw ConfigError(a->where("sizes") + ": give 'radius' or its old name 'constant', not both");
+        j["radius"] = j["constant"];
+        j.erase("constant");
+      }
+      try {
+        s.assembly.sizes = size_distribution_from_json(j, file.string() + ": key assembly.sizes");
+      } catch (const std::invalid_argument& e) {
+        throw ConfigError(e.what());
+      }
     }
     a->finish();
   }
@@ -237,11 +228,7 @@ nlohmann::json dem_scene_to_json(const DemScene& s) {
     }
     a["count"] = s.assembly.count;
     a["seed"] = s.assembly.seed;
-    const SizeDistribution& d = s.assembly.sizes;
-    a["sizes"] = {{"kind", size_kind_name(d.kind)}, {"r0", d.r0},         {"sigma", d.sigma},
-                  {"r_min", d.r_min},               {"r_max", d.r_max},   {"constant", d.constant}};
-    if (!d.values.empty()) a["sizes"]["values"] = d.values;
-    if (!d.weights.empty()) a["sizes"]["weights"] = d.weights;
+    a["sizes"] = size_distribution_to_json(s.assembly.sizes);  // the keys of its kind only
     j["assembly"] = a;
   }
   j["effects"] = effects_to_list(s.effects);

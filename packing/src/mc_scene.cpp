@@ -46,7 +46,7 @@ McScene mc_scene_from_json(const nlohmann::json& j, const std::string& source,
   if (r.has("assembly")) {
     const nlohmann::json* a = r.raw("assembly");
     try {
-      s.assembly = assembly_spec_from_json(*a, source + ": key 'assembly'");
+      s.assembly = assembly_spec_from_json(*a, source + ": key assembly");
     } catch (const std::invalid_argument& e) {
       throw ConfigError(e.what());
     }

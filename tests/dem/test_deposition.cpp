@@ -3,6 +3,7 @@
 
 #include "dem_test_util.hpp"
 
+#include "grainpack/geometry/assembly.hpp"
 #include "grainpack/geometry/json_config.hpp"
 
 #include <gtest/gtest.h>
@@ -266,6 +267,42 @@ TEST(DemScene, FileRoundTripAndUnknownKeysRejected) {
     FAIL() << "unknown key accepted";
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("yung"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// The assembly's sizes are the shared `sizes` object (docs/file-formats.md): only the keys of its
+// kind, and the old DEM name "constant" for the constant radius still read.
+TEST(DemScene, SizesAreTheSharedObjectWithTheOldConstantKeyStillRead) {
+  const auto dir = std::filesystem::temp_directory_path() / "grainpack_dem_scene_sizes_test";
+  std::filesystem::create_directories(dir);
+  const auto read = [&](const std::string& sizes) {
+    std::ofstream(dir / "s.json") << R"({"assembly": {"shape": "sphere", "count": 5, "sizes": )" << sizes << "}}";
+    return read_dem_scene(dir / "s.json");
+  };
+  EXPECT_EQ(read(R"({"kind": "constant", "radius": 0.7})").assembly.sizes.constant, 0.7);
+  EXPECT_EQ(read(R"({"kind": "constant", "constant": 0.7})").assembly.sizes.constant, 0.7);
+  EXPECT_EQ(read(R"({"kind": "uniform", "r_min": 0.5, "r_max": 1.5})").assembly.sizes.r_max, 1.5);
+  const auto error = [&](const std::string& sizes) {
+    try {
+      (void)read(sizes);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  // A key of another kind is an error naming its path, no longer silently ignored.
+  EXPECT_NE(error(R"({"kind": "uniform", "sigma": 0.3})").find("assembly.sizes.sigma"), std::string::npos);
+  EXPECT_NE(error(R"({"kind": "gamma"})").find("assembly.sizes.kind"), std::string::npos);
+  EXPECT_NE(error(R"({"kind": "constant", "radius": 1, "constant": 2})").find("not both"), std::string::npos);
+  // Round trip of every kind through dem_scene_to_json.
+  for (const char* sizes : {R"({"kind": "constant", "radius": 0.7})", R"({"kind": "uniform", "r_min": 0.5, "r_max": 1.5})",
+                            R"({"kind": "truncated_lognormal", "r0": 1.1, "sigma": 0.2, "r_min": 0.3, "r_max": 2})",
+                            R"({"kind": "discrete", "values": [0.5, 1], "weights": [1, 3]})"}) {
+    const DemScene a = read(sizes);
+    std::ofstream(dir / "t.json") << dem_scene_to_json(a).dump(1);
+    const DemScene b = read_dem_scene(dir / "t.json");
+    EXPECT_EQ(size_distribution_to_json(b.assembly.sizes), size_distribution_to_json(a.assembly.sizes)) << sizes;
   }
   std::filesystem::remove_all(dir);
 }
