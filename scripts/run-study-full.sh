@@ -104,7 +104,7 @@ else:
     L.append(f"* Command: `{info['command'].replace(root + '/', '')}`")
 L.append(f"* Scene: `{os.path.relpath(scene, root)}`; {cfg['count']} particles per shape, "
          f"{cfg['sizes']['description']}, seed {cfg['seed']}; MC: Φ0 = {cfg['mc']['phi0']}, tolerance "
-         f"{cfg['mc']['tolerance']:g}, {cfg['mc']['boundary']} box, mass split `{cfg['mc']['mass_split']}`, "
+         f"{cfg['mc']['tolerance']:g}, growth rate κ = {cfg['mc'].get('growth_rate', 0.05):g}, {cfg['mc']['boundary']} box, mass split `{cfg['mc']['mass_split']}`, "
          f"rotation `{cfg['mc']['rotation']}`, `{cfg['mc']['combine']}` of pair moves; DEM: "
          f"{cfg['dem']['scene']} scene" + (f", simulated time capped at {cfg['dem']['max_time']:g} s" if 'max_time' in cfg['dem'] else "") +
          f"; contacts at relative gap ≤ {cfg['metrics']['gap_tolerance']:g}; set-Voronoi {cfg['metrics']['points_per_particle']} points per particle.")
@@ -156,7 +156,7 @@ for s in order:
     rows.append((s, "Z (all particles in the region)", f(z_mc, 2), f(z_dem, 2), "", ""))
     if s == "sphere":
         ref_row(s, "Z without rattlers, MC", f(zr_mc, 2) + f" ({100*rat_mc:.0f} % rattlers)", "",
-                "frictionless isostatic 6; MC at gap 1e-3: 5.5–6.5 (ALGORITHMS case 12)", 5.5 <= zr_mc <= 6.5)
+                "frictionless isostatic 6; MC at gap 1e-3: 5.5–6.5, slow expansion (ALGORITHMS case 12, monodisperse)", 5.5 <= zr_mc <= 6.5)
         ref_row(s, "Z without rattlers, DEM", "", f(zr_dem, 2) + f" ({100*rat_dem:.0f} % rattlers)",
                 "frictional poured spheres 4–5.5 (Silbert 2010; case 14)", 4.0 <= zr_dem <= 5.5)
     elif s in ("prolate", "oblate"):
