@@ -32,26 +32,12 @@ struct RollerBed {
 };
 
 RollerBed roller_bed() {
-  RollerBed b;
-  const double d = 2.0 * kR, w = 14.0 * d;
-  const PolyEllipsoid sphere = PolyEllipsoid::sphere(kR);
-  std::int64_t id = 0;
-  for (int i = 0; i < 5; ++i)
-    for (int j = 0; j < 5; ++j)
-      b.packing.add(id++, "sphere", sphere, Pose(Vector3d((i + 0.5) * d, (j + 0.5) * d, kR), Eigen::Quaterniond::Identity()));
-  // Upper layer: over the centre of four lower spheres, touching them (centre distance d).
-  const double z2 = kR + d / std::sqrt(2.0);
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j)
-      b.packing.add(id++, "sphere", sphere, Pose(Vector3d((i + 1.0) * d, (j + 1.0) * d, z2), Eigen::Quaterniond::Identity()));
+  const double d = 2.0 * kR;
+  test::SmallBed bed = test::two_layer_sphere_bed(kR);
+  RollerBed b{std::move(bed.packing), std::move(bed.boundary)};
   b.roller = b.packing.size();
-  b.packing.add(id++, "sphere", sphere, Pose(Vector3d(9.5 * d, 2.5 * d, kR), Eigen::Quaterniond::Identity()));
-  b.boundary.planes.push_back(Plane{Vector3d::UnitZ(), 0.0});
-  b.boundary.domain.kind = Domain::Kind::box_container;
-  b.boundary.domain.lower = Vector3d::Zero();
-  b.boundary.domain.upper = Vector3d(w, w, 5.0 * d);
-  b.boundary.domain.periodic_sides = true;
-  b.packing.domain = b.boundary.domain;
+  b.packing.add(std::int64_t(b.roller), "sphere", PolyEllipsoid::sphere(kR),
+                Pose(Vector3d(9.5 * d, 2.5 * d, kR), Eigen::Quaterniond::Identity()));
   return b;
 }
 

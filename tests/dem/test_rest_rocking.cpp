@@ -72,29 +72,16 @@ struct RockerBed {
 constexpr double kR = 0.005;
 
 RockerBed rocker_bed(int rockers) {
-  RockerBed b;
-  const double d = 2.0 * kR, w = 14.0 * d;
-  const PolyEllipsoid sphere = PolyEllipsoid::sphere(kR);
-  std::int64_t id = 0;
-  for (int i = 0; i < 5; ++i)
-    for (int j = 0; j < 5; ++j)
-      b.packing.add(id++, "sphere", sphere, Pose(Vector3d((i + 0.5) * d, (j + 0.5) * d, kR), Eigen::Quaterniond::Identity()));
-  const double z2 = kR + d / std::sqrt(2.0);
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j)
-      b.packing.add(id++, "sphere", sphere, Pose(Vector3d((i + 1.0) * d, (j + 1.0) * d, z2), Eigen::Quaterniond::Identity()));
+  const double d = 2.0 * kR;
+  test::SmallBed bed = test::two_layer_sphere_bed(kR);
+  RockerBed b{std::move(bed.packing), std::move(bed.boundary)};
   b.first_rocker = b.packing.size();
   const PolyEllipsoid dome = make_preset_shape("half-dome", kR);
   // y = 1.5, 4.5, 7.5, 10.5 d: 3 d apart (rocking moves a centroid by ~0.5 r) and >= 3.5 d from
   // the bed's periodic images.
   for (int k = 0; k < rockers; ++k)
-    b.packing.add(id++, "half-dome", dome, tilted_half_dome(dome, 0.2, 9.5 * d, (1.5 + 3.0 * k) * d));
-  b.boundary.planes.push_back(Plane{Vector3d::UnitZ(), 0.0});
-  b.boundary.domain.kind = Domain::Kind::box_container;
-  b.boundary.domain.lower = Vector3d::Zero();
-  b.boundary.domain.upper = Vector3d(w, w, 5.0 * d);
-  b.boundary.domain.periodic_sides = true;
-  b.packing.domain = b.boundary.domain;
+    b.packing.add(std::int64_t(b.first_rocker) + k, "half-dome", dome,
+                  tilted_half_dome(dome, 0.2, 9.5 * d, (1.5 + 3.0 * k) * d));
   return b;
 }
 
