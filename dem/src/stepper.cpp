@@ -216,53 +216,44 @@ class Stepper final : public DemStepper, public PermutationListener {
   }
 
   void advance(DemState& s, bool measure) override {
-    if (s.contacts_enabled && !s.need_build) {
-      if (measure ? fused_step<true>(s) : fused_step<false>(s)) {
-        if (!kick_finite_) report_non_finite(s);
-        s.time += s.dt;
-        ++s.steps;
-        return;
-      }
-      // The drift moved a particle by more than the margin: the step goes on as below with a
-      // rebuild (the drift is done).
-      const auto t1 = Clock::now();
-      maybe_rebuild(s);
-      const auto t2 = Clock::now();
-      s.timings.neighbour += std::chrono::duration<double>(t2 - t1).count();
-      if (measure)
-        forces<true, false, true>(s, s.dt, nullptr);
-      else
-        forces<false, false, true>(s, s.dt, nullptr);
-      s.timings.forces += seconds_since(t2);
+    const bool fused = s.contacts_enabled && !s.need_build;
+    if (fused && (measure ? fused_step<true>(s) : fused_step<false>(s))) {
       if (!kick_finite_) report_non_finite(s);
-      s.time += s.dt;
-      ++s.steps;
-      return;
-    }
-    const auto t0 = Clock::now();
-    kick_drift(s);
-    const auto t1 = Clock::now();
-    s.timings.integrate += std::chrono::duration<double>(t1 - t0).count();
-    if (s.contacts_enabled) {
-      maybe_rebuild(s);
-      const auto t2 = Clock::now();
-      s.timings.neighbour += std::chrono::duration<double>(t2 - t1).count();
-      // The closing half kick is done in the per-particle pass of forces(), on the final force
-      // of each particle: one pass over the arrays fewer per step (timed as forces).
-      if (measure)
-        forces<true, false, true>(s, s.dt, nullptr);
-      else
-        forces<false, false, true>(s, s.dt, nullptr);
-      s.timings.forces += seconds_since(t2);
-      if (!kick_finite_) report_non_finite(s);
+    } else if (fused) {
+      // The fused step's drift moved a particle by more than the margin: the drift is done and
+      // the step goes on with a rebuild.
+      rebuild_and_forces(s, measure);
     } else {
-      body_forces_only(s);
-      const auto t3 = Clock::now();
-      kick(s);
-      s.timings.integrate += seconds_since(t3);
+      const auto t0 = Clock::now();
+      kick_drift(s);
+      s.timings.integrate += seconds_since(t0);
+      if (s.contacts_enabled) {
+        rebuild_and_forces(s, measure);
+      } else {
+        body_forces_only(s);
+        const auto t3 = Clock::now();
+        kick(s);
+        s.timings.integrate += seconds_since(t3);
+      }
     }
     s.time += s.dt;
     ++s.steps;
+  }
+
+  /// The rest of a step after the drift: the neighbour list (rebuilt if a particle moved past the
+  /// margin), the forces, and the closing half kick, which forces() does in its per-particle pass
+  /// on the final force of each particle (one pass over the arrays fewer per step; timed as forces).
+  void rebuild_and_forces(DemState& s, bool measure) {
+    const auto t1 = Clock::now();
+    maybe_rebuild(s);
+    const auto t2 = Clock::now();
+    s.timings.neighbour += std::chrono::duration<double>(t2 - t1).count();
+    if (measure)
+      forces<true, false, true>(s, s.dt, nullptr);
+    else
+      forces<false, false, true>(s, s.dt, nullptr);
+    s.timings.forces += seconds_since(t2);
+    if (!kick_finite_) report_non_finite(s);
   }
 
   void prime(DemState& s) override {
